@@ -1,0 +1,1 @@
+"""The autopilot: PX4's modules in Python. Nothing here touches hardware or the wall clock."""

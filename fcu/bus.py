@@ -1,0 +1,137 @@
+"""Typed latest-value topics: the only way modules talk (PX4's uORB, in one process).
+
+A :class:`Topic` names a PX4 uORB topic and the message dataclass it carries. A :class:`Bus`
+holds, per topic, the most recent messages (a queue of ``Topic.queue_len``, 1 for most topics,
+as uORB's ``ORB_QUEUE_LENGTH``) and a generation counter. A :class:`Subscription` remembers the
+generation it last read, so ``updated()`` / ``update()`` / ``get()`` behave like uORB's
+``updated()`` / ``update(&msg)`` / ``copy(&msg)``.
+
+Messages are treated as immutable once published: publishers build a new object each time and
+subscribers never mutate what they read. (They are not ``frozen`` dataclasses because frozen
+construction costs 2-3x on the 400 Hz path; see ``benchmarks/bench_bus.py``.)
+
+The bus is single-threaded by design: the scheduler runs every module in a fixed order on one
+thread, so there is no locking. Drivers that own threads hand data over through their own queues
+and publish from the scheduler's thread.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Generic, TypeVar
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True, slots=True)
+class Topic(Generic[T]):
+    """A named topic carrying messages of ``msg_type``.
+
+    Attributes:
+        name: the PX4 uORB topic name, e.g. ``"vehicle_rates_setpoint"``.
+        msg_type: the dataclass published on it.
+        queue_len: how many messages a subscriber can fall behind without losing one
+            (uORB queue length; 1 = latest value only).
+    """
+
+    name: str
+    msg_type: type[T]
+    queue_len: int = 1
+
+
+class _Channel:
+    __slots__ = ("topic", "generation", "queue")
+
+    def __init__(self, topic: Topic) -> None:
+        self.topic = topic
+        self.generation = 0
+        self.queue: deque = deque(maxlen=topic.queue_len)
+
+
+class Bus:
+    """Holds the latest message(s) of every topic.
+
+    ``publish`` is O(1); there are no callbacks, so publishing never runs another module's code.
+    """
+
+    def __init__(self) -> None:
+        self._channels: dict[str, _Channel] = {}
+
+    def _channel(self, topic: Topic) -> _Channel:
+        ch = self._channels.get(topic.name)
+        if ch is None:
+            ch = self._channels[topic.name] = _Channel(topic)
+        elif ch.topic != topic:
+            raise TypeError(f"topic {topic.name!r} already registered as {ch.topic.msg_type.__name__}")
+        return ch
+
+    def publish(self, topic: Topic[T], msg: T) -> None:
+        """Publish ``msg`` on ``topic``. Raises TypeError if ``msg`` is not ``topic.msg_type``."""
+        if type(msg) is not topic.msg_type:
+            raise TypeError(f"{topic.name} carries {topic.msg_type.__name__}, not {type(msg).__name__}")
+        ch = self._channel(topic)
+        ch.generation += 1
+        ch.queue.append(msg)
+
+    def latest(self, topic: Topic[T]) -> T | None:
+        """The most recent message on ``topic``, or None if nothing was published yet."""
+        ch = self._channels.get(topic.name)
+        if ch is None or not ch.queue:
+            return None
+        return ch.queue[-1]
+
+    def generation(self, topic: Topic) -> int:
+        """How many messages were ever published on ``topic``."""
+        ch = self._channels.get(topic.name)
+        return 0 if ch is None else ch.generation
+
+    def subscribe(self, topic: Topic[T]) -> Subscription[T]:
+        """A new subscription; it sees messages published before it as not yet read."""
+        return Subscription(self._channel(topic))
+
+    def topics(self) -> list[str]:
+        """Names of every topic that has a channel (published or subscribed)."""
+        return sorted(self._channels)
+
+
+class Subscription(Generic[T]):
+    """A reader of one topic that remembers what it has read (uORB ``Subscription``)."""
+
+    __slots__ = ("_ch", "_last")
+
+    def __init__(self, channel: _Channel) -> None:
+        self._ch = channel
+        self._last = 0
+
+    @property
+    def topic(self) -> Topic[T]:
+        return self._ch.topic
+
+    def updated(self) -> bool:
+        """True if something was published since the last ``update()``/``get()``."""
+        return self._ch.generation != self._last
+
+    def update(self) -> T | None:
+        """The next unread message (oldest first, within the queue length), or None."""
+        ch = self._ch
+        unread = ch.generation - self._last
+        if unread <= 0:
+            return None
+        q = ch.queue
+        if unread > len(q):
+            unread = len(q)
+            self._last = ch.generation - unread
+        self._last += 1
+        return q[len(q) - unread]
+
+    def get(self) -> T | None:
+        """The latest message (None if none yet), marking everything as read (uORB ``copy``)."""
+        ch = self._ch
+        self._last = ch.generation
+        return ch.queue[-1] if ch.queue else None
+
+    def peek(self) -> T | None:
+        """The latest message without marking it read."""
+        q = self._ch.queue
+        return q[-1] if q else None

@@ -1,0 +1,108 @@
+"""Runs modules at their rates on a :class:`hil.clock.Clock`, one thread, fixed order.
+
+The scheduler ticks at the fastest module's rate (400 Hz = IMU_GYRO_RATEMAX by default); each
+module runs on the ticks where its next due time has come, in the order it was added. In real
+time, a tick that starts more than one period late resynchronises (ticks are skipped, not
+bunched) and counts an overrun. Time is passed in: modules never read a clock.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from fcu.module import Module
+
+
+@dataclass(slots=True)
+class _Task:
+    module: Module
+    period_us: int
+    next_due_us: int = 0
+    runs: int = 0
+
+
+@dataclass(slots=True)
+class SchedulerStats:
+    """Loop statistics: ticks run, overruns (resyncs) and lateness samples (µs) if recorded."""
+
+    ticks: int = 0
+    overruns: int = 0
+    lateness_us: list[int] = field(default_factory=list)
+
+
+class Scheduler:
+    """Runs modules on a clock.
+
+    Args:
+        clock: anything with ``now_us()``, ``sleep_until_us()`` and ``is_lockstep``.
+        tick_hz: the base tick rate; every module's rate must divide into it.
+        record_lateness: keep per-tick lateness (µs) in ``stats`` (real-time benchmarks).
+    """
+
+    def __init__(self, clock, tick_hz: float = 400.0, record_lateness: bool = False) -> None:
+        self.clock = clock
+        self.tick_us = round(1e6 / tick_hz)
+        self.record_lateness = record_lateness
+        self.stats = SchedulerStats()
+        self._tasks: list[_Task] = []
+        self._next_tick_us = clock.now_us()
+        self._stop = False
+
+    def add(self, module: Module) -> None:
+        """Append a module; it runs after the ones added before it within a tick."""
+        period = round(1e6 / module.rate_hz)
+        if period < self.tick_us:
+            raise ValueError(f"{module.name} at {module.rate_hz} Hz is faster than the tick")
+        self._tasks.append(_Task(module, period, self._next_tick_us))
+
+    @property
+    def modules(self) -> list[Module]:
+        return [t.module for t in self._tasks]
+
+    def run_tick(self) -> int:
+        """Wait for the next tick, run the modules that are due, return the tick's time (µs)."""
+        clock = self.clock
+        deadline = self._next_tick_us
+        clock.sleep_until_us(deadline)
+        now = clock.now_us()
+        late = now - deadline
+        if late >= self.tick_us and not clock.is_lockstep:
+            self.stats.overruns += 1
+            skipped = late // self.tick_us
+            deadline += skipped * self.tick_us
+        if self.record_lateness:
+            self.stats.lateness_us.append(late)
+        t = deadline if clock.is_lockstep else now
+        for task in self._tasks:
+            if deadline >= task.next_due_us:
+                task.module.update(t)
+                task.runs += 1
+                task.next_due_us += task.period_us
+                if task.next_due_us <= deadline:
+                    task.next_due_us = deadline + task.period_us
+        self._next_tick_us = deadline + self.tick_us
+        self.stats.ticks += 1
+        return t
+
+    def run_for(self, duration_us: int, until: Callable[[], bool] | None = None) -> int:
+        """Run ticks for ``duration_us`` of clock time (or until ``until()`` is true or
+        ``stop()`` is called); returns the number of ticks run."""
+        end = self._next_tick_us + duration_us
+        n = 0
+        self._stop = False
+        while self._next_tick_us < end and not self._stop:
+            self.run_tick()
+            n += 1
+            if until is not None and until():
+                break
+        return n
+
+    def run_forever(self) -> None:
+        self._stop = False
+        while not self._stop:
+            self.run_tick()
+
+    def stop(self) -> None:
+        """Make ``run_for``/``run_forever`` return after the current tick."""
+        self._stop = True

@@ -1,0 +1,1 @@
+"""The world around the autopilot: clocks, vehicle dynamics, sensors, the run loop."""
