@@ -1,0 +1,77 @@
+"""The simulator module: steps a vehicle model with the autopilot's motor commands."""
+
+from __future__ import annotations
+
+from fcu.bus import Bus
+from fcu.msg.topics import actuator_armed, actuator_motors
+from fcu.params import Parameters
+from hil.dynamics.base import VehicleModel
+from hil.dynamics.multicopter import Multicopter, multicopter_config_from_params, multicopter_from_params
+
+MAX_CATCH_UP_US = 1_000_000
+"""Longest gap (µs) simulated after a stall; a longer one is cut to this."""
+
+
+class DynamicsModule:
+    """Runs the vehicle model in the scheduler (PX4's ``simulator`` / SIH role).
+
+    Each update reads the latest ``actuator_motors`` (entry i drives rotor i; NaN, negative,
+    or no message yet = stopped) and integrates the model over the time since the previous
+    update, in equal sub-steps of at most ``max_step_us``. Like PX4's simulator outputs, the
+    motors are stopped whenever the latest ``actuator_armed`` says not armed, kill or
+    termination (lockdown is ignored, as pwm_out_sim does in HIL); without any actuator_armed
+    message the commands are used as they are. It publishes nothing: ground truth comes from
+    :class:`hil.sensors.groundtruth.GroundTruthModule`.
+
+    Args:
+        bus: the topic bus.
+        params: parameter store; when its generation changes and the model is a
+            :class:`Multicopter`, the model's constants are rebuilt from SIH_* / CA_* (state kept).
+        model: the vehicle; default ``multicopter_from_params(params)``.
+        max_step_us: longest integration step, µs.
+    """
+
+    name = "simulator"
+    rate_hz = 400.0
+
+    def __init__(self, bus: Bus, params: Parameters, model: VehicleModel | None = None,
+                 max_step_us: int = 2500) -> None:
+        if max_step_us <= 0:
+            raise ValueError("max_step_us must be > 0")
+        self.params = params
+        self.model: VehicleModel = model if model is not None else multicopter_from_params(params)
+        self.max_step_us = max_step_us
+        self._motors = bus.subscribe(actuator_motors)
+        self._armed = bus.subscribe(actuator_armed)
+        self._last_us: int | None = None
+        self._param_gen = params.generation
+        self.config_error: str | None = None
+        """Why the last parameter change could not be applied (the old constants stay)."""
+
+    def update(self, now_us: int) -> None:
+        if self.params.generation != self._param_gen:
+            self._param_gen = self.params.generation
+            if isinstance(self.model, Multicopter):
+                try:
+                    self.model.set_config(multicopter_config_from_params(self.params))
+                    self.config_error = None
+                except ValueError as e:
+                    self.config_error = str(e)
+        last = self._last_us
+        self._last_us = now_us
+        if last is None or now_us <= last:
+            return
+        dt_us = min(now_us - last, MAX_CATCH_UP_US)
+        msg = self._motors.peek()
+        commands = msg.control if msg is not None else ()
+        arm = self._armed.peek()
+        if arm is not None and (not arm.armed or arm.kill or arm.termination):
+            commands = ()
+        step = self.model.step
+        if dt_us <= self.max_step_us:
+            step(commands, dt_us * 1e-6)
+            return
+        n = -(-dt_us // self.max_step_us)
+        dt_s = dt_us * 1e-6 / n
+        for _ in range(n):
+            step(commands, dt_s)

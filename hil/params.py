@@ -1,0 +1,16 @@
+"""Parameters of the simulated world (PX4's SIH_* names), collected like fcu's."""
+
+from __future__ import annotations
+
+import importlib
+
+from fcu.params.schema import ParamDef
+
+PARAM_MODULES: tuple[str, ...] = ("hil.dynamics.params",)
+
+
+def hil_definitions() -> list[ParamDef]:
+    defs: list[ParamDef] = []
+    for mod in PARAM_MODULES:
+        defs.extend(importlib.import_module(mod).PARAMS)
+    return defs
