@@ -62,7 +62,7 @@ class Bus:
         ch = self._channels.get(topic.name)
         if ch is None:
             ch = self._channels[topic.name] = _Channel(topic)
-        elif ch.topic != topic:
+        elif ch.topic is not topic and ch.topic != topic:
             raise TypeError(f"topic {topic.name!r} already registered as {ch.topic.msg_type.__name__}")
         return ch
 
@@ -70,7 +70,9 @@ class Bus:
         """Publish ``msg`` on ``topic``. Raises TypeError if ``msg`` is not ``topic.msg_type``."""
         if type(msg) is not topic.msg_type:
             raise TypeError(f"{topic.name} carries {topic.msg_type.__name__}, not {type(msg).__name__}")
-        ch = self._channel(topic)
+        ch = self._channels.get(topic.name)
+        if ch is None or ch.topic is not topic:
+            ch = self._channel(topic)
         ch.generation += 1
         ch.queue.append(msg)
 

@@ -39,3 +39,21 @@ class ActuatorServos:
     timestamp_us: int
     timestamp_sample_us: int = 0
     control: tuple[float, ...] = SERVOS_DISARMED
+
+
+@dataclass(slots=True)
+class ControlAllocatorStatus:
+    """What the allocator could not deliver (topic ``control_allocator_status``).
+
+    Attributes:
+        unallocated_torque / unallocated_thrust: setpoint − allocated, normalised, body FRD.
+        torque_setpoint_achieved / thrust_setpoint_achieved: ‖unallocated‖² < 1e-6.
+        actuator_saturation: per motor 0 none, 1 upper (ACTUATOR_SATURATION_UPPER), 2 lower.
+    """
+
+    timestamp_us: int
+    torque_setpoint_achieved: bool = True
+    unallocated_torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    thrust_setpoint_achieved: bool = True
+    unallocated_thrust: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    actuator_saturation: tuple[int, ...] = (0,) * NUM_MOTORS

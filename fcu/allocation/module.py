@@ -1,0 +1,138 @@
+"""The ``control_allocator`` module: vehicle_torque_setpoint + vehicle_thrust_setpoint →
+actuator_motors (PX4 ``src/modules/control_allocator/ControlAllocator.cpp``)."""
+
+from __future__ import annotations
+
+import math
+
+from fcu.allocation.allocation import AllocationMethod, ControlAllocation
+from fcu.allocation.effectiveness import effectiveness_matrix, rotors_from_params
+from fcu.bus import Bus
+from fcu.msg.actuators import MOTORS_DISARMED, NUM_MOTORS, ActuatorMotors, ControlAllocatorStatus
+from fcu.msg.status import VehicleControlMode
+from fcu.msg.topics import (
+    actuator_motors,
+    control_allocator_status,
+    vehicle_control_mode,
+    vehicle_thrust_setpoint,
+    vehicle_torque_setpoint,
+)
+from fcu.params import Parameters
+
+_NAN = math.nan
+_THRUST_ONLY_MIN_US = 5_000
+_BACKUP_US = 50_000
+_STATUS_MIN_US = 5_000
+_EPS = 1.1920929e-07
+
+
+class ControlAllocator:
+    """Module ``control_allocator`` for a multirotor (CA_AIRFRAME 0).
+
+    Runs on each new ``vehicle_torque_setpoint``, on a ``vehicle_thrust_setpoint`` when ≥ 5 ms
+    passed since the last run, on an arming change, and every 50 ms otherwise (PX4's backup
+    schedule). Publishes only while ``vehicle_control_mode.flag_control_allocation_enabled``
+    (so nothing in direct-actuator offboard). While disarmed every ``control`` slot is NaN
+    (= disarmed, stop); armed, slots 0..CA_ROTOR_COUNT−1 hold the clipped setpoints and the
+    rest NaN; a NaN setpoint stays NaN (motor stopped). ``reversible_flags`` = CA_R_REV.
+    Also publishes ``control_allocator_status`` (at most every 5 ms) for the rate controller's
+    anti-windup; to save time it is not republished while nothing is saturated and the last
+    status already said "all achieved" (PX4 republishes at 200 Hz; consumers keep the last one).
+    The geometry is re-read whenever parameters change.
+    """
+
+    name = "control_allocator"
+
+    def __init__(self, bus: Bus, params: Parameters, rate_hz: float = 400.0) -> None:
+        self.rate_hz = rate_hz
+        self._bus = bus
+        self._params = params
+        self._gen = -1
+        self._torque_sub = bus.subscribe(vehicle_torque_setpoint)
+        self._thrust_sub = bus.subscribe(vehicle_thrust_setpoint)
+        self._mode_sub = bus.subscribe(vehicle_control_mode)
+        self._mode = VehicleControlMode(0)
+        self._torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self._thrust: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self._sample_us = 0
+        self._last_run_us: int | None = None
+        self._last_status_us: int | None = None
+        self._was_armed = False
+        self._status_clean = False
+        self.allocation: ControlAllocation | None = None
+        self.num_motors = 0
+        self.reversible_flags = 0
+        self._pad: tuple[float, ...] = ()
+        self._sat_pad: tuple[int, ...] = ()
+
+    def _update_params(self) -> None:
+        p = self._params
+        self._gen = p.generation
+        rotors = rotors_from_params(p)
+        self.num_motors = len(rotors)
+        rev = int(p["CA_R_REV"])
+        self.reversible_flags = rev & ((1 << self.num_motors) - 1) if self.num_motors else 0
+        self._pad = (_NAN,) * (NUM_MOTORS - self.num_motors)
+        self._sat_pad = (0,) * (NUM_MOTORS - self.num_motors)
+        lo = [-1.0 if rev & (1 << i) else 0.0 for i in range(self.num_motors)]
+        hi = [1.0] * self.num_motors
+        if self.num_motors:
+            self.allocation = ControlAllocation(effectiveness_matrix(rotors), lo, hi,
+                                                AllocationMethod(int(p["CA_METHOD"])))
+        else:
+            self.allocation = None
+
+    def update(self, now_us: int) -> None:
+        if self._params.generation != self._gen:
+            self._update_params()
+        mode = self._mode_sub.update()
+        if mode is not None:
+            self._mode = mode
+        torque = self._torque_sub.update()
+        thrust = self._thrust_sub.update()
+        if torque is not None:
+            self._torque = torque.xyz
+            self._sample_us = torque.timestamp_sample_us
+        if thrust is not None:
+            self._thrust = thrust.xyz
+        mode = self._mode
+        if not mode.flag_control_allocation_enabled:
+            return
+        armed = mode.flag_armed
+        last = self._last_run_us
+        due = (torque is not None or armed != self._was_armed or last is None
+               or now_us - last >= _BACKUP_US
+               or (thrust is not None and now_us - last >= _THRUST_ONLY_MIN_US))
+        if not due:
+            return
+        self._last_run_us = now_us
+        self._was_armed = armed
+        bus = self._bus
+        alloc = self.allocation
+        if not armed or alloc is None:
+            bus.publish(actuator_motors, ActuatorMotors(now_us, self._sample_us, self.reversible_flags,
+                                                        MOTORS_DISARMED))
+            return
+        u = alloc.allocate(self._torque, self._thrust)
+        bus.publish(actuator_motors,
+                    ActuatorMotors(now_us, self._sample_us, self.reversible_flags, tuple(u) + self._pad))
+        f = self._thrust
+        clean = not alloc.saturated and alloc.torque_controllable and f[0] == 0.0 and f[1] == 0.0
+        if clean and self._status_clean:
+            return  # nothing changed for the consumers: everything achieved, nothing saturated
+        if self._last_status_us is None or now_us - self._last_status_us >= _STATUS_MIN_US:
+            self._last_status_us = now_us
+            st = self._status(now_us, alloc, u)
+            self._status_clean = clean and st.torque_setpoint_achieved and st.thrust_setpoint_achieved
+            bus.publish(control_allocator_status, st)
+
+    def _status(self, now_us: int, alloc: ControlAllocation, u: list[float]) -> ControlAllocatorStatus:
+        a0, a1, a2, a3, a4, a5 = alloc.allocated_control(u)
+        t, f = self._torque, self._thrust
+        ut = (t[0] - a0, t[1] - a1, t[2] - a2)
+        uf = (f[0] - a3, f[1] - a4, f[2] - a5)
+        lo, hi = alloc.actuator_min, alloc.actuator_max
+        sat = tuple([1 if v > hi[i] - _EPS else (2 if v < lo[i] + _EPS else 0) for i, v in enumerate(u)])
+        return ControlAllocatorStatus(
+            now_us, ut[0] * ut[0] + ut[1] * ut[1] + ut[2] * ut[2] < 1e-6, ut,
+            uf[0] * uf[0] + uf[1] * uf[1] + uf[2] * uf[2] < 1e-6, uf, sat + self._sat_pad)
