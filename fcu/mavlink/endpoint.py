@@ -1,0 +1,98 @@
+"""The PX4 MAVLink endpoint: links opened from URLs, and the two modules that serve them."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from drivers.mavlink import open_transport
+from fcu.bus import Bus
+from fcu.mavlink.link import MavlinkLink
+from fcu.mavlink.receiver import MavlinkReceiver
+from fcu.mavlink.streamer import MavlinkStreamer
+from fcu.mavlink.streams import SITL_GCS_OVERRIDES_HZ
+from fcu.params import Parameters
+
+SITL_GCS_URL = "udp://0.0.0.0:18570?remote=127.0.0.1:14550"
+SITL_OFFBOARD_URL = "udp://0.0.0.0:14580?remote=127.0.0.1:14540"
+
+
+@dataclass(frozen=True, slots=True)
+class LinkConfig:
+    """One link to open: transport URL, stream profile ("normal" | "onboard"), rate overrides
+    (stream name -> Hz)."""
+
+    url: str
+    profile: str = "normal"
+    rate_overrides_hz: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
+class EndpointConfig:
+    """The links of an endpoint. ``EndpointConfig.sitl()`` = PX4 SITL's two UDP links."""
+
+    links: tuple[LinkConfig, ...] = ()
+
+    @classmethod
+    def sitl(cls, instance: int = 0) -> EndpointConfig:
+        return cls((
+            LinkConfig(f"udp://0.0.0.0:{18570 + instance}?remote=127.0.0.1:{14550}", "normal",
+                       dict(SITL_GCS_OVERRIDES_HZ)),
+            LinkConfig(f"udp://0.0.0.0:{14580 + instance}?remote=127.0.0.1:{14540 + instance}", "onboard"),
+        ))
+
+    def open(self) -> list[MavlinkLink]:
+        """Open every link; on failure the ones already opened are closed again."""
+        links: list[MavlinkLink] = []
+        try:
+            for lc in self.links:
+                links.append(open_link(lc.url, lc.profile, lc.rate_overrides_hz))
+        except BaseException:
+            for link in links:
+                link.close()
+            raise
+        return links
+
+
+def open_link(url: str, profile: str = "normal",
+              rate_overrides_hz: dict[str, float] | None = None) -> MavlinkLink:
+    """A link on the transport ``url`` names (see :mod:`drivers.mavlink`) with PX4's default
+    stream rates for ``profile``. Raises the driver errors of ``open_transport`` or ValueError
+    for an unknown profile (the transport is closed again then)."""
+    transport = open_transport(url)
+    try:
+        return MavlinkLink(transport, profile, rate_overrides_hz)
+    except BaseException:
+        transport.close()
+        raise
+
+
+def sitl_links(instance: int = 0) -> list[MavlinkLink]:
+    """PX4 SITL's layout: [GCS link udp :18570 -> 127.0.0.1:14550, NORMAL + SITL rates;
+    offboard/API link udp :14580 -> 127.0.0.1:14540, ONBOARD]."""
+    return EndpointConfig.sitl(instance).open()
+
+
+class MavlinkEndpoint:
+    """PX4's ``mavlink`` module: a set of links served by a receiver and a streamer.
+
+    Args:
+        bus, params: as every module.
+        links: the links (see :func:`open_link`, :func:`sitl_links`).
+
+    Add ``endpoint.modules`` to the scheduler (receiver first, so an answer can go out in the
+    same tick). ``close()`` closes every transport.
+    """
+
+    def __init__(self, bus: Bus, params: Parameters, links: Sequence[MavlinkLink]) -> None:
+        self.links = list(links)
+        self.receiver = MavlinkReceiver(bus, params, self.links)
+        self.streamer = MavlinkStreamer(bus, params, self.links)
+
+    @property
+    def modules(self) -> list[MavlinkReceiver | MavlinkStreamer]:
+        return [self.receiver, self.streamer]
+
+    def close(self) -> None:
+        for link in self.links:
+            link.close()
