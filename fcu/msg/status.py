@@ -74,8 +74,8 @@ class VehicleStatus:
 
     timestamp_us: int
     arming_state: int = ArmingState.DISARMED
-    nav_state: int = NavState.POSCTL
-    nav_state_user_intention: int = NavState.POSCTL
+    nav_state: int = NavState.AUTO_LOITER
+    nav_state_user_intention: int = NavState.AUTO_LOITER
     nav_state_timestamp_us: int = 0
     armed_time_us: int = 0
     takeoff_time_us: int = 0
@@ -150,3 +150,9 @@ class VehicleLandDetected:
     freefall: bool = False
     at_rest: bool = True
     in_ground_effect: bool = False
+    in_descend: bool = False
+    has_low_throttle: bool = False
+    vertical_movement: bool = False
+    horizontal_movement: bool = False
+    rotational_movement: bool = False
+    close_to_ground_or_skipped_check: bool = True

@@ -1,0 +1,546 @@
+"""The commander: arming, modes, failsafe, auto-disarm, commands (PX4 ``Commander.cpp``).
+
+:class:`CommanderCore` is the logic without a bus: one :meth:`CommanderCore.update` is one pass
+of PX4's 10 ms loop, in PX4's order — land detector, home, auto-disarm, mission progress, manual
+control, offboard signal, mode intention + failsafe, health checks (every 100 ms, or at once when
+something changed, e.g. an offboard setpoint arriving while the signal is lost), commands.
+:class:`Commander` is the thin module around it (name "commander", 100 Hz).
+
+Boot mode: the user intention starts at AUTO_LOITER (Hold) — see
+:mod:`fcu.commander.user_mode_intention` — so, as PX4 SITL, HEARTBEAT shows AUTO.LOITER and an
+``arm()`` right after connecting is accepted once the estimate is valid; a valid manual control
+input before any mode change switches the intention to POSCTL.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from fcu.bus import Bus
+from fcu.commander.arm_state import FAILSAFE_REASON, ArmConditions, ArmStateMachine, TransitionResult
+from fcu.commander.auto_disarm import AutoDisarm
+from fcu.commander.checks import CheckInputs
+from fcu.commander.checks.offboard import DOC_STRICT_TEXT
+from fcu.commander.command_handler import NAV_STATE_NAMES, CommandHandler
+from fcu.commander.control_mode import vehicle_control_mode
+from fcu.commander.failsafe import Action, Failsafe, FailsafeState, mode_from_action
+from fcu.commander.health_and_arming import HealthAndArmingChecks
+from fcu.commander.home import HomePositionManager, project_global_to_local
+from fcu.commander.user_mode_intention import UserModeIntention
+from fcu.msg.commands import MavlinkLog, Severity, VehicleCommand, VehicleCommandAck
+from fcu.msg.estimate import (
+    BatteryStatus,
+    VehicleAngularVelocity,
+    VehicleAttitude,
+    VehicleGlobalPosition,
+    VehicleLocalPosition,
+)
+from fcu.msg.manual import SOURCE_RC, ManualControlSetpoint
+from fcu.msg.mission import MissionResult
+from fcu.msg.offboard import OffboardControlMode
+from fcu.msg.outputs import ActuatorArmed
+from fcu.msg.status import (
+    VEHICLE_TYPE_FIXED_WING,
+    VEHICLE_TYPE_ROTARY_WING,
+    VEHICLE_TYPE_ROVER,
+    ArmDisarmReason,
+    ArmingState,
+    HomePosition,
+    NavState,
+    VehicleControlMode,
+    VehicleLandDetected,
+    VehicleStatus,
+)
+from fcu.params import Parameters, UnknownParameter
+
+CHECK_INTERVAL_US = 100_000
+STATUS_INTERVAL_US = 500_000
+REJECT_TEXT_INTERVAL_US = 1_000_000
+
+FOREIGN_PARAM_DEFAULTS: dict[str, float | int] = {
+    "MAV_TYPE": 2,
+    "MAV_SYS_ID": 1,
+    "MAV_COMP_ID": 1,
+    "RC_MAP_FLTMODE": 0,
+    "EMU_DOC_STRICT": 0,
+}
+"""Parameters owned by other modules, with the value used if they are not declared."""
+
+_ROTARY_MAV_TYPES = frozenset({2, 3, 4, 13, 14, 15})
+_FIXED_WING_MAV_TYPES = frozenset({1})
+_ROVER_MAV_TYPES = frozenset({10, 11, 12})
+
+
+def vehicle_type_from_mav_type(mav_type: int) -> int:
+    """VEHICLE_TYPE_* for a MAV_TYPE (VTOL types count as rotary wing, their MC phase)."""
+    if mav_type in _FIXED_WING_MAV_TYPES:
+        return VEHICLE_TYPE_FIXED_WING
+    if mav_type in _ROVER_MAV_TYPES:
+        return VEHICLE_TYPE_ROVER
+    return VEHICLE_TYPE_ROTARY_WING
+
+
+@dataclass(slots=True)
+class CommanderInputs:
+    """One loop's inputs: the latest messages (None = never), plus what is new this loop."""
+
+    local_position: VehicleLocalPosition | None = None
+    global_position: VehicleGlobalPosition | None = None
+    attitude: VehicleAttitude | None = None
+    angular_velocity: VehicleAngularVelocity | None = None
+    land_detected: VehicleLandDetected | None = None
+    manual_control: ManualControlSetpoint | None = None
+    offboard_control_mode: OffboardControlMode | None = None
+    battery: BatteryStatus | None = None
+    mission_result: MissionResult | None = None
+    new_manual_control: bool = False
+    new_offboard_control_mode: bool = False
+    new_land_detected: bool = False
+    new_mission_result: bool = False
+    commands: list[VehicleCommand] = field(default_factory=list)
+    gcs_connection_lost: bool = False
+
+
+@dataclass(slots=True)
+class CommanderOutputs:
+    """What one loop produced; ``status``/``control_mode`` are None when nothing is due."""
+
+    status: VehicleStatus | None = None
+    control_mode: VehicleControlMode | None = None
+    home: HomePosition | None = None
+    actuator_armed: ActuatorArmed | None = None
+    acks: list[VehicleCommandAck] = field(default_factory=list)
+    logs: list[tuple[str, int]] = field(default_factory=list)
+
+
+class ParamView:
+    """Parameter lookup by name with a per-generation cache; names owned by other modules fall
+    back to :data:`FOREIGN_PARAM_DEFAULTS` when not declared."""
+
+    def __init__(self, params: Parameters) -> None:
+        self._params = params
+        self._gen = params.generation
+        self._cache: dict[str, float | int] = {}
+
+    def __call__(self, name: str) -> float | int:
+        p = self._params
+        if p.generation != self._gen:
+            self._gen = p.generation
+            self._cache.clear()
+        v = self._cache.get(name)
+        if v is None:
+            try:
+                v = p[name]
+            except UnknownParameter:
+                if name not in FOREIGN_PARAM_DEFAULTS:
+                    raise
+                v = FOREIGN_PARAM_DEFAULTS[name]
+            self._cache[name] = v
+        return v
+
+
+class CommanderCore:
+    """Commander logic, driven by :meth:`update` (no bus, no clock).
+
+    Args:
+        param: parameter lookup by name (:meth:`from_parameters` adds fallbacks for foreign names).
+    """
+
+    def __init__(self, param: Callable[[str], float | int]) -> None:
+        self.param = param
+        self.checks = HealthAndArmingChecks(param)
+        self.intention = UserModeIntention(self.checks.can_run, lambda: int(param("COM_POSCTL_NAVL")))
+        self.arming = ArmStateMachine()
+        self.failsafe = Failsafe(param, self._log)
+        self.auto_disarm = AutoDisarm()
+        self.home = HomePositionManager()
+        self.handler = CommandHandler(self)
+        self.nav_state: int = self.intention.get()
+        self.nav_state_timestamp_us = 0
+        self.system_id = int(param("MAV_SYS_ID"))
+        self.component_id = int(param("MAV_COMP_ID"))
+        self.system_type = int(param("MAV_TYPE"))
+        self.vehicle_type = vehicle_type_from_mav_type(self.system_type)
+        self.landed = True
+        self.maybe_landed = True
+        self._in: CommanderInputs = CommanderInputs()
+        self._out: CommanderOutputs = CommanderOutputs()
+        self._vcm: VehicleControlMode = vehicle_control_mode(
+            0, self.nav_state, False, None, self.vehicle_type
+        )
+        self._status_changed = True
+        self._last_check_us = -CHECK_INTERVAL_US
+        self._last_publish_us = -STATUS_INTERVAL_US
+        self._last_reject_us = -REJECT_TEXT_INTERVAL_US
+        self._pre_flight_checks_pass = False
+        self._sticks_takeover_request = False
+        self._throttle_above_center = False
+        self._throttle_low = True
+        self._last_ocm_flags: tuple[bool, ...] = ()
+        self._now_us = 0
+        self._doc_violation = False
+
+    @classmethod
+    def from_parameters(cls, params: Parameters) -> CommanderCore:
+        return cls(ParamView(params))
+
+    # -- CommandTarget --------------------------------------------------------------------
+    @property
+    def armed(self) -> bool:
+        return self.arming.armed
+
+    def log(self, text: str, severity: int) -> None:
+        self._out.logs.append((text, int(severity)))
+
+    _log = log
+
+    def _check_inputs(self) -> CheckInputs:
+        i = self._in
+        return CheckInputs(
+            i.local_position,
+            i.global_position,
+            i.attitude,
+            i.angular_velocity,
+            i.offboard_control_mode,
+            i.manual_control,
+            self.home.home,
+            i.battery,
+            i.gcs_connection_lost,
+        )
+
+    def _run_checks(self, now_us: int) -> None:
+        self.checks.update(now_us, self.armed, self.nav_state, self._check_inputs(), self.vehicle_type)
+        self._last_check_us = now_us
+        doc = any(f.message == DOC_STRICT_TEXT for f in self.checks.failures)
+        if doc and not self._doc_violation:
+            self.log(DOC_STRICT_TEXT, Severity.WARNING)
+        self._doc_violation = doc
+        ok = self.checks.can_arm(self.nav_state)
+        if ok != self._pre_flight_checks_pass:
+            self._pre_flight_checks_pass = ok
+            self._status_changed = True
+
+    def arm(self, now_us: int, reason: int, run_checks: bool) -> TransitionResult:
+        if run_checks and not self.armed:
+            self._run_checks(now_us)
+        m = self._in.manual_control
+        cond = ArmConditions(
+            checks_pass=self.checks.can_arm(self.nav_state),
+            manual_mode=self._vcm.flag_control_manual_enabled,
+            climb_rate_mode=self._vcm.flag_control_climb_rate_enabled,
+            manual_control_present=not self.checks.flags.manual_control_signal_lost and m is not None,
+            throttle_above_center=self._throttle_above_center,
+            throttle_low=self._throttle_low,
+            vehicle_type=self.vehicle_type,
+        )
+        res = self.arming.arm(now_us, reason, run_checks, cond)
+        self._flush_arm_texts()
+        if res == TransitionResult.CHANGED:
+            if int(self.param("COM_HOME_EN")):
+                self.home.set_from_estimate(now_us, self._in.local_position, self._in.global_position)
+            self._status_changed = True
+        return res
+
+    def disarm(self, now_us: int, reason: int, forced: bool) -> TransitionResult:
+        res = self.arming.disarm(
+            now_us,
+            reason,
+            forced,
+            landed=self.landed or self.maybe_landed,
+            manual_thrust_mode=self._vcm.flag_control_manual_enabled
+            and not self._vcm.flag_control_climb_rate_enabled,
+            vehicle_type=self.vehicle_type,
+        )
+        self._flush_arm_texts()
+        if res == TransitionResult.CHANGED:
+            self.intention.on_disarm()
+            self._status_changed = True
+        return res
+
+    def _flush_arm_texts(self) -> None:
+        self._out.logs.extend(self.arming.texts)
+        self.arming.texts.clear()
+
+    def request_mode(self, nav_state: int) -> bool:
+        return self.intention.change(nav_state, self.armed, self.nav_state)
+
+    def reject_mode(self, now_us: int, nav_state: int) -> None:
+        if now_us - self._last_reject_us > REJECT_TEXT_INTERVAL_US:
+            name = NAV_STATE_NAMES.get(nav_state, str(nav_state))
+            self.log(f"Switching to {name} is currently not available", Severity.CRITICAL)
+            self._last_reject_us = now_us
+
+    def run_prearm_checks(self, now_us: int) -> None:
+        self._run_checks(now_us)
+
+    def set_home_current(self, now_us: int) -> bool:
+        return self.home.set_from_estimate(now_us, self._in.local_position, self._in.global_position)
+
+    def set_home(self, now_us: int, lat: float, lon: float, alt: float, yaw: float) -> bool:
+        return self.home.set_manually(now_us, lat, lon, alt, yaw, self._in.local_position)
+
+    # -- loop -----------------------------------------------------------------------------
+    def update(self, now_us: int, inputs: CommanderInputs) -> CommanderOutputs:
+        """One commander loop at ``now_us`` (µs)."""
+        self._now_us = now_us
+        self._in = inputs
+        out = self._out = CommanderOutputs()
+        self.home.changed = False
+        self._land_detector(now_us, inputs)
+        self.home.auto_update(
+            now_us,
+            bool(int(self.param("COM_HOME_EN"))),
+            not self.armed and self.landed,
+            inputs.local_position,
+            inputs.global_position,
+        )
+        self._auto_disarm(now_us)
+        self._mission_progress(inputs)
+        self._manual_control(inputs)
+        if inputs.new_offboard_control_mode and self.checks.flags.offboard_control_signal_lost:
+            self._status_changed = True
+        changed = self._mode_and_failsafe(now_us)
+        if now_us >= self._last_check_us + CHECK_INTERVAL_US or self._status_changed or changed:
+            self._run_checks(now_us)
+        for cmd in inputs.commands:
+            ack = self.handler.handle(now_us, cmd)
+            if ack is not None:
+                out.acks.append(ack)
+            self._status_changed = True
+        ocm = inputs.offboard_control_mode
+        ocm_flags = (
+            ()
+            if ocm is None
+            else (
+                ocm.position,
+                ocm.velocity,
+                ocm.acceleration,
+                ocm.attitude,
+                ocm.body_rate,
+                ocm.thrust_and_torque,
+                ocm.direct_actuator,
+            )
+        )
+        ocm_changed = self.nav_state == NavState.OFFBOARD and ocm_flags != self._last_ocm_flags
+        self._last_ocm_flags = ocm_flags
+        if (
+            now_us >= self._last_publish_us + STATUS_INTERVAL_US
+            or self._status_changed
+            or changed
+            or ocm_changed
+        ):
+            self._vcm = vehicle_control_mode(now_us, self.nav_state, self.armed, ocm, self.vehicle_type)
+            out.control_mode = self._vcm
+            out.status = self._status(now_us)
+            term = self.nav_state == NavState.TERMINATION
+            out.actuator_armed = ActuatorArmed(
+                timestamp_us=now_us,
+                armed=self.armed,
+                ready_to_arm=self._pre_flight_checks_pass or self.armed,
+                lockdown=term,
+                termination=term,
+            )
+            self._last_publish_us = now_us
+        if self.home.changed:
+            out.home = self.home.home
+        self._status_changed = False
+        return out
+
+    def _land_detector(self, now_us: int, i: CommanderInputs) -> None:
+        if not i.new_land_detected or i.land_detected is None:
+            return
+        was_landed = self.landed
+        self.landed, self.maybe_landed = i.land_detected.landed, i.land_detected.maybe_landed
+        if self.armed:
+            if not was_landed and self.landed:
+                self.log("Landing detected", Severity.INFO)
+            elif was_landed and not self.landed:
+                self.log("Takeoff detected", Severity.INFO)
+                self.arming.takeoff_time_us = now_us
+                self.arming.have_taken_off_since_arming = True
+                if int(self.param("COM_HOME_EN")):
+                    self.home.set_from_estimate(now_us, i.local_position, i.global_position)
+
+    def _auto_disarm(self, now_us: int) -> None:
+        r = self.auto_disarm.update(
+            now_us,
+            self.armed,
+            self.landed,
+            self.arming.have_taken_off_since_arming,
+            float(self.param("COM_DISARM_LAND")),
+            float(self.param("COM_DISARM_PRFLT")),
+            lockdown=self.nav_state == NavState.TERMINATION,
+            kill_disarm_s=float(self.param("COM_KILL_DISARM")),
+        )
+        if r is not None:
+            self.disarm(now_us, r[0], r[1])
+
+    def _mission_progress(self, i: CommanderInputs) -> None:
+        mr = i.mission_result
+        if not i.new_mission_result or mr is None:
+            return
+        if (
+            self.armed
+            and not self.landed
+            and mr.finished
+            and mr.timestamp_us >= self.nav_state_timestamp_us
+            and self.nav_state in (NavState.AUTO_TAKEOFF, NavState.AUTO_VTOL_TAKEOFF)
+        ):
+            mode = (
+                NavState.AUTO_MISSION
+                if int(self.param("COM_TAKEOFF_ACT")) == 1 and mr.valid
+                else NavState.AUTO_LOITER
+            )
+            self.intention.change(mode, self.armed, self.nav_state)
+
+    def _manual_control(self, i: CommanderInputs) -> None:
+        m = i.manual_control
+        if not i.new_manual_control or m is None or not m.valid:
+            return
+        self._throttle_above_center = m.throttle > 0.2
+        self._throttle_low = m.throttle < -0.8
+        if self.armed:
+            v = self._vcm
+            if (
+                m.sticks_moving
+                and not v.flag_control_manual_enabled
+                and self.vehicle_type == VEHICLE_TYPE_ROTARY_WING
+            ):
+                ov = int(self.param("COM_RC_OVERRIDE"))
+                enabled = (v.flag_control_auto_enabled and ov & 1) or (
+                    v.flag_control_offboard_enabled and ov & 2
+                )
+                if enabled:
+                    if self.failsafe.selected_action <= Action.WARN:
+                        if self.intention.change(NavState.POSCTL, True, self.nav_state, allow_fallback=True):
+                            self.log("Pilot took over using sticks", Severity.INFO)
+                    else:
+                        self._sticks_takeover_request = True
+        else:
+            is_mavlink = m.data_source > SOURCE_RC
+            mode_switch_mapped = int(self.param("RC_MAP_FLTMODE")) > 0
+            if not self.intention.ever_had_mode_change and (is_mavlink or not mode_switch_mapped):
+                self.intention.change(NavState.POSCTL, False, self.nav_state, force=True)
+
+    def _mode_and_failsafe(self, now_us: int) -> bool:
+        prev_nav, prev_action = self.nav_state, self.failsafe.selected_action
+        state = FailsafeState(self.armed, self.intention.get(), self.vehicle_type)
+        requested = self.intention.take_had_mode_change()
+        new_mode = self.failsafe.update(
+            now_us, state, requested, self._sticks_takeover_request, self.checks.flags
+        )
+        self._sticks_takeover_request = False
+        if new_mode != state.user_intended_mode:
+            self.intention.change(new_mode, self.armed, self.nav_state, force=True)
+            self.intention.take_had_mode_change()
+        action = self.failsafe.selected_action
+        self.nav_state = mode_from_action(action, self.intention.get())
+        if action == Action.DISARM:
+            self.disarm(now_us, FAILSAFE_REASON, True)
+        elif action == Action.TERMINATE:
+            self.nav_state = NavState.TERMINATION
+        if prev_nav != self.nav_state:
+            self.nav_state_timestamp_us = now_us
+        return prev_nav != self.nav_state or prev_action != action
+
+    def _status(self, now_us: int) -> VehicleStatus:
+        a = self.arming
+        return VehicleStatus(
+            timestamp_us=now_us,
+            arming_state=a.arming_state,
+            nav_state=self.nav_state,
+            nav_state_user_intention=self.intention.get(),
+            nav_state_timestamp_us=self.nav_state_timestamp_us,
+            armed_time_us=a.armed_time_us,
+            takeoff_time_us=a.takeoff_time_us,
+            latest_arming_reason=a.latest_arming_reason,
+            latest_disarming_reason=a.latest_disarming_reason,
+            failsafe=self.failsafe.in_failsafe,
+            failsafe_and_user_took_over=self.failsafe.user_takeover_active,
+            gcs_connection_lost=self._in.gcs_connection_lost,
+            rc_signal_lost=self.checks.flags.manual_control_signal_lost,
+            vehicle_type=self.vehicle_type,
+            system_type=self.system_type,
+            system_id=self.system_id,
+            component_id=self.component_id,
+            pre_flight_checks_pass=self._pre_flight_checks_pass,
+        )
+
+
+class Commander:
+    """The commander module (PX4 ``commander``): topics in; ``actuator_armed``, ``vehicle_status``,
+    ``vehicle_control_mode``, ``vehicle_command_ack``, ``mavlink_log``, ``home_position`` out.
+
+    Reads ``vehicle_command`` (queued), ``offboard_control_mode``, ``vehicle_local_position``,
+    ``vehicle_global_position``, ``vehicle_attitude``, ``vehicle_angular_velocity``,
+    ``vehicle_land_detected``, ``manual_control_setpoint``, ``battery_status``,
+    ``mission_result``. Runs at 100 Hz (PX4's 10 ms loop).
+    """
+
+    name = "commander"
+    rate_hz = 100.0
+
+    def __init__(self, bus: Bus, params: Parameters) -> None:
+        from fcu.msg import topics as t
+
+        self._bus = bus
+        self._t = t
+        self.core = CommanderCore.from_parameters(params)
+        self._cmd = bus.subscribe(t.vehicle_command)
+        self._ocm = bus.subscribe(t.offboard_control_mode)
+        self._lpos = bus.subscribe(t.vehicle_local_position)
+        self._gpos = bus.subscribe(t.vehicle_global_position)
+        self._att = bus.subscribe(t.vehicle_attitude)
+        self._angvel = bus.subscribe(t.vehicle_angular_velocity)
+        self._land = bus.subscribe(t.vehicle_land_detected)
+        self._manual = bus.subscribe(t.manual_control_setpoint)
+        self._battery = bus.subscribe(t.battery_status)
+        self._mission = bus.subscribe(t.mission_result)
+        self._inputs = CommanderInputs()
+
+    def update(self, now_us: int) -> None:
+        i = self._inputs
+        i.new_offboard_control_mode = self._ocm.updated()
+        i.new_manual_control = self._manual.updated()
+        i.new_land_detected = self._land.updated()
+        i.new_mission_result = self._mission.updated()
+        i.offboard_control_mode = self._ocm.get()
+        i.manual_control = self._manual.get()
+        i.land_detected = self._land.get()
+        i.mission_result = self._mission.get()
+        i.local_position = self._lpos.get()
+        i.global_position = self._gpos.get()
+        i.attitude = self._att.get()
+        i.angular_velocity = self._angvel.get()
+        i.battery = self._battery.get()
+        cmds = []
+        while (c := self._cmd.update()) is not None:
+            cmds.append(c)
+        i.commands = cmds
+        out = self.core.update(now_us, i)
+        bus, t = self._bus, self._t
+        for text, sev in out.logs:
+            bus.publish(t.mavlink_log, MavlinkLog(timestamp_us=now_us, text=text, severity=sev))
+        if out.home is not None:
+            bus.publish(t.home_position, out.home)
+        if out.actuator_armed is not None:
+            bus.publish(t.actuator_armed, out.actuator_armed)
+        if out.control_mode is not None:
+            bus.publish(t.vehicle_control_mode, out.control_mode)
+        if out.status is not None:
+            bus.publish(t.vehicle_status, out.status)
+        for ack in out.acks:
+            bus.publish(t.vehicle_command_ack, ack)
+
+
+__all__ = [
+    "Commander",
+    "CommanderCore",
+    "CommanderInputs",
+    "CommanderOutputs",
+    "vehicle_type_from_mav_type",
+    "project_global_to_local",
+    "ArmingState",
+    "ArmDisarmReason",
+]

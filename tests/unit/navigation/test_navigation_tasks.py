@@ -1,0 +1,131 @@
+import math
+
+from fcu.msg import ManualControlSetpoint, NavState, TrajectorySetpoint, VehicleLocalPosition
+from fcu.msg import topics as t
+from fcu.msg.manual import SOURCE_MAVLINK_0
+from fcu.navigation.tasks import AutoLand, AutoLoiter, Descend, ManualPosition, TaskState
+from fcu.navigation.tasks.land import land_speed
+from fcu.navigation.tasks.rtl import return_height
+from fcu.navigation.tasks.takeoff import AutoTakeoff
+
+P = {
+    "MIS_TAKEOFF_ALT": 2.5,
+    "NAV_MC_ALT_RAD": 0.8,
+    "MPC_TKO_SPEED": 1.5,
+    "MPC_LAND_SPEED": 0.7,
+    "MPC_Z_V_AUTO_DN": 1.5,
+    "MPC_Z_V_AUTO_UP": 3.0,
+    "MPC_LAND_ALT1": 10.0,
+    "MPC_LAND_ALT2": 5.0,
+    "MPC_XY_CRUISE": 5.0,
+    "MPC_VEL_MANUAL": 10.0,
+    "MPC_Z_VEL_MAX_UP": 3.0,
+    "MPC_Z_VEL_MAX_DN": 1.5,
+    "MPC_HOLD_DZ": 0.1,
+    "MPC_MAN_Y_MAX": 150.0,
+    "RTL_RETURN_ALT": 60.0,
+    "NAV_ACC_RAD": 10.0,
+    "RTL_CONE_ANG": 45,
+    "RTL_MIN_DIST": 10.0,
+}
+
+
+def state(x=0.0, y=0.0, z=0.0, heading=0.0, manual=None, landed=False) -> TaskState:
+    return TaskState(
+        lpos=VehicleLocalPosition(
+            0, xy_valid=True, z_valid=True, x=x, y=y, z=z, heading=heading, ref_alt=400.0
+        ),
+        param=P.__getitem__,
+        manual=manual,
+        landed=landed,
+    )
+
+
+def test_loiter_holds_entry_position():
+    task = AutoLoiter()
+    task.activate(0, state(3.0, 4.0, -10.0, heading=1.0))
+    sp = task.update(20_000, state(3.5, 4.2, -9.0))
+    assert sp.position_ned == (3.0, 4.0, -10.0) and sp.yaw == 1.0
+
+
+def test_position_hold_without_sticks_and_stick_velocity():
+    task = ManualPosition()
+    task.activate(0, state(1.0, 2.0, -5.0))
+    sp = task.update(20_000, state(1.0, 2.0, -5.0))
+    assert sp.position_ned == (1.0, 2.0, -5.0) and sp.velocity_ned == (0.0, 0.0, 0.0)
+    m = ManualControlSetpoint(0, valid=True, data_source=SOURCE_MAVLINK_0, pitch=1.0, throttle=0.0)
+    sp = task.update(40_000, state(1.0, 2.0, -5.0, heading=math.pi / 2, manual=m))
+    assert math.isnan(sp.position_ned[0])
+    assert abs(sp.velocity_ned[0]) < 1e-9 and abs(sp.velocity_ned[1] - 10.0) < 1e-9  # forward = east
+    assert sp.position_ned[2] == -5.0
+
+
+def test_land_and_descend_setpoints():
+    task = AutoLand()
+    task.activate(0, state(5.0, 6.0, -20.0))
+    sp = task.update(20_000, state(5.5, 6.0, -3.0))
+    assert sp.position_ned[:2] == (5.0, 6.0) and math.isnan(sp.position_ned[2])
+    assert sp.velocity_ned[2] == 0.7
+    assert land_speed(20.0, P.__getitem__) == 1.5 and abs(land_speed(7.5, P.__getitem__) - 1.1) < 1e-9
+    d = Descend()
+    d.activate(0, state())
+    sp = d.update(1, state())
+    assert sp.velocity_ned[2] == 0.7 and sp.acceleration_ned[:2] == (0.0, 0.0)
+
+
+def test_takeoff_target_and_texts():
+    task = AutoTakeoff()
+    task.activate(0, state(z=0.0))
+    assert task.target_z == -2.5 and task.texts[-1][0] == "Using minimum takeoff altitude: 2.50 m"
+    task = AutoTakeoff()
+    task.requested_alt_amsl = 401.0
+    s = state(z=0.0)
+    from fcu.msg import HomePosition
+
+    s.home = HomePosition(0, alt=400.0, valid_alt=True, valid_hpos=True, valid_lpos=True)
+    task.activate(0, s)
+    assert task.target_z == -2.5 and task.texts[-1][1] == 2  # CRITICAL: raised to the minimum
+    task = AutoTakeoff()
+    task.requested_alt_amsl = 410.0
+    task.activate(0, s)
+    assert task.target_z == -10.0 and task.texts == []
+
+
+def test_rtl_return_height_cone():
+    assert return_height(100.0, 5.0, P.__getitem__) == 60.0
+    assert return_height(100.0, 80.0, P.__getitem__) == 80.0
+    assert return_height(5.0, 1.0, P.__getitem__) == 10.0  # within NAV_ACC_RAD: 2 x distance
+    assert abs(return_height(10.0, 1.0, P.__getitem__) - 20.0) < 1e-9  # cone limited, >= 2 x NAV_ACC_RAD
+    assert return_height(100.0, 1.0, dict(P, RTL_RETURN_ALT=15.0).__getitem__) == 15.0
+    assert return_height(100.0, 1.0, dict(P, RTL_CONE_ANG=0).__getitem__) == 60.0
+
+
+def test_fmm_publishes_nothing_in_offboard(sim):
+    sim.bus.publish(
+        t.offboard_control_mode,
+        __import__("fcu.msg", fromlist=["OffboardControlMode"]).OffboardControlMode(
+            timestamp_us=sim.now_us, position=True
+        ),
+    )
+    sim.step()
+    sim.command(400, 1.0, 0.0)
+    sim.command(176, 1.0, 6.0)
+    sim.run_s(0.1)
+    gen = sim.bus.generation(t.trajectory_setpoint)
+    sim.bus.publish(
+        t.offboard_control_mode,
+        __import__("fcu.msg", fromlist=["OffboardControlMode"]).OffboardControlMode(
+            timestamp_us=sim.now_us, position=True
+        ),
+    )
+    sim.run_s(0.2)
+    assert sim.status.nav_state == NavState.OFFBOARD
+    assert sim.bus.generation(t.trajectory_setpoint) == gen
+
+
+def test_fmm_publishes_in_hold_when_armed_only(sim):
+    assert sim.bus.generation(t.trajectory_setpoint) == 0
+    sim.command(400, 1.0, 0.0)
+    sim.run_s(0.1)
+    sp = sim.bus.latest(t.trajectory_setpoint)
+    assert isinstance(sp, TrajectorySetpoint) and sp.position_ned == (0.0, 0.0, 0.0)
