@@ -19,6 +19,7 @@ PARAM_MODULES: tuple[str, ...] = (
     "fcu.estimator.params",
     "fcu.land_detector.params",
     "fcu.mavlink.params",
+    "fcu.rc.params",
 )
 
 

@@ -1,0 +1,58 @@
+"""Airframe and parameter files in PX4's startup-script form.
+
+A file holds lines ``param set-default NAME VALUE`` (an airframe's defaults, as in PX4's
+``ROMFS/.../airframes/*``) or ``param set NAME VALUE``; ``#`` starts a comment. Anything else is
+an error with its line number, so a typo never passes silently.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fcu.params.store import Parameters, UnknownParameter
+
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
+AIRFRAMES_DIR = CONFIG_DIR / "airframes"
+
+
+class ParamFileError(ValueError):
+    """A line of a parameter file could not be applied."""
+
+
+def parse_param_lines(text: str, source: str = "<text>") -> list[tuple[str, str, int]]:
+    """(name, value text, line number) for each ``param set[-default]`` line."""
+    out: list[tuple[str, str, int]] = []
+    for n, raw in enumerate(text.splitlines(), 1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        words = line.split()
+        if len(words) != 4 or words[0] != "param" or words[1] not in ("set-default", "set"):
+            raise ParamFileError(f"{source}:{n}: expected 'param set-default NAME VALUE', got {raw.strip()!r}")
+        out.append((words[2], words[3], n))
+    return out
+
+
+def apply_param_file(params: Parameters, path: Path | str) -> list[str]:
+    """Apply a parameter file; returns the names set. Raises ParamFileError on any bad line."""
+    path = Path(path)
+    names = []
+    for name, text, n in parse_param_lines(path.read_text(), str(path)):
+        try:
+            value: float | int = float(text) if any(c in text for c in ".eE") or "nan" in text.lower() else int(text)
+            params.set_default(name, value)
+        except UnknownParameter:
+            raise ParamFileError(f"{path}:{n}: unknown parameter {name}") from None
+        except ValueError as exc:
+            raise ParamFileError(f"{path}:{n}: {exc}") from None
+        names.append(name)
+    return names
+
+
+def airframe_path(sys_autostart: int) -> Path:
+    """The airframe file for a PX4 SYS_AUTOSTART number (``config/airframes/<N>_*.params``)."""
+    matches = sorted(AIRFRAMES_DIR.glob(f"{sys_autostart}_*.params"))
+    if not matches:
+        known = ", ".join(p.stem for p in sorted(AIRFRAMES_DIR.glob("*.params")))
+        raise ParamFileError(f"no airframe {sys_autostart}; known: {known}")
+    return matches[0]

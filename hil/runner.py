@@ -1,0 +1,155 @@
+"""A run: airframe parameters + simulated world + the autopilot's modules on one clock.
+
+:class:`SimulatedVehicle` builds a whole PX4-like quadcopter on a :class:`fcu.bus.Bus`, adds
+every module to a :class:`fcu.scheduler.Scheduler` in PX4's data-flow order, and runs it on
+whatever clock it is given: :class:`hil.clock.RealTimeClock` for ``fcu-emu sim``,
+:class:`hil.clock.LockstepClock` for tests and ``--lockstep``. The order within one 400 Hz tick:
+
+    mavlink_rx → groundtruth → ekf2 → land_detector → commander → flight_mode_manager →
+    mc_pos_control → mc_att_control → mc_rate_control → control_allocator → simulator →
+    mavlink_tx
+
+so a setpoint received at the start of a tick can reach the motors within the same tick, and
+telemetry sent at its end shows that tick's state.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from fcu.allocation.module import ControlAllocator
+from fcu.bus import Bus
+from fcu.commander.commander import Commander
+from fcu.control.mc.attitude_control import MulticopterAttitudeControl
+from fcu.control.mc.position_control import MulticopterPositionControl
+from fcu.control.mc.rate_control import MulticopterRateControl
+from fcu.estimator.module import EstimatorModule
+from fcu.land_detector.module import LandDetectorModule
+from fcu.mavlink.endpoint import MavlinkEndpoint
+from fcu.mavlink.link import MavlinkLink
+from fcu.msg import VehicleLocalPosition, VehicleStatus
+from fcu.msg.topics import vehicle_local_position, vehicle_status
+from fcu.navigation.flight_mode_manager import FlightModeManager
+from fcu.params import Parameters
+from fcu.params.airframe import airframe_path, apply_param_file
+from fcu.params.registry import fcu_definitions
+from fcu.scheduler import Scheduler
+from hil.dynamics.module import DynamicsModule
+from hil.params import hil_definitions
+from hil.sensors.groundtruth import GroundTruthModule
+
+PX4_SITL_HOME = (47.397742, 8.545594, 488.0)
+"""PX4 SITL's default home: lat deg, lon deg, alt m AMSL."""
+
+
+@dataclass(slots=True)
+class VehicleConfig:
+    """What to build.
+
+    Attributes:
+        airframe: PX4 SYS_AUTOSTART number of a file in ``config/airframes``.
+        params: parameter values applied after the airframe (name -> value).
+        param_files: more ``param set-default`` files applied after the airframe.
+        home: (lat deg, lon deg, alt m AMSL) of the local origin and take-off point.
+        seed: seed of the run's random source (estimator noise).
+    """
+
+    airframe: int = 4001
+    params: dict[str, float | int] = field(default_factory=dict)
+    param_files: tuple[Path, ...] = ()
+    home: tuple[float, float, float] = PX4_SITL_HOME
+    seed: int = 0
+
+
+def build_parameters(config: VehicleConfig) -> Parameters:
+    """Every declared parameter at its default, then the airframe, files and overrides."""
+    params = Parameters([*fcu_definitions(), *hil_definitions()])
+    params.set("SYS_AUTOSTART", config.airframe)
+    apply_param_file(params, airframe_path(config.airframe))
+    for path in config.param_files:
+        apply_param_file(params, path)
+    for name, value in config.params.items():
+        params.set(name, value)
+    params.take_changed()
+    return params
+
+
+class SimulatedVehicle:
+    """A simulated PX4 multicopter: autopilot modules + dynamics + MAVLink links on a clock.
+
+    Args:
+        clock: the run's clock (real time, lockstep or manual).
+        config: airframe, parameters, home, seed.
+        links: open MAVLink links to serve (may be empty).
+        extra_modules: more modules, run after the simulator and before mavlink_tx
+            (e.g. actuator output drivers).
+    """
+
+    def __init__(self, clock, config: VehicleConfig | None = None,
+                 links: Sequence[MavlinkLink] = (), extra_modules: Iterable = ()) -> None:
+        self.config = config or VehicleConfig()
+        self.clock = clock
+        self.bus = Bus()
+        self.params = build_parameters(self.config)
+        self.rng = random.Random(self.config.seed)
+        lat, lon, alt = self.config.home
+        bus, params = self.bus, self.params
+
+        self.dynamics = DynamicsModule(bus, params)
+        self.model = self.dynamics.model
+        self.groundtruth = GroundTruthModule(bus, params, self.model, lat, lon, alt)
+        self.estimator = EstimatorModule(bus, params, self.rng)
+        self.land_detector = LandDetectorModule(bus, params)
+        self.commander = Commander(bus, params)
+        self.flight_mode_manager = FlightModeManager(bus, params)
+        self.position_control = MulticopterPositionControl(bus, params)
+        self.attitude_control = MulticopterAttitudeControl(bus, params)
+        self.rate_control = MulticopterRateControl(bus, params)
+        self.control_allocator = ControlAllocator(bus, params)
+        self.mavlink = MavlinkEndpoint(bus, params, list(links))
+
+        self.scheduler = Scheduler(clock, tick_hz=float(params["IMU_GYRO_RATEMAX"]))
+        receiver, streamer = self.mavlink.modules
+        for module in (receiver, self.groundtruth, self.estimator, self.land_detector,
+                       self.commander, self.flight_mode_manager, self.position_control,
+                       self.attitude_control, self.rate_control, self.control_allocator,
+                       self.dynamics, *extra_modules, streamer):
+            self.scheduler.add(module)
+
+    @property
+    def now_us(self) -> int:
+        return self.clock.now_us()
+
+    @property
+    def status(self) -> VehicleStatus | None:
+        return self.bus.latest(vehicle_status)
+
+    @property
+    def local_position(self) -> VehicleLocalPosition | None:
+        return self.bus.latest(vehicle_local_position)
+
+    def run_for(self, seconds: float, until: Callable[[], bool] | None = None) -> bool:
+        """Run ``seconds`` of clock time, or until ``until()`` is true (then returns True)."""
+        if until is not None and until():
+            return True
+        hit = False
+
+        def check() -> bool:
+            nonlocal hit
+            hit = until()
+            return hit
+
+        self.scheduler.run_for(round(seconds * 1e6), check if until else None)
+        return hit
+
+    def run_forever(self) -> None:
+        self.scheduler.run_forever()
+
+    def stop(self) -> None:
+        self.scheduler.stop()
+
+    def close(self) -> None:
+        self.mavlink.close()
