@@ -7,7 +7,7 @@ Import the topic you publish or subscribe from here, e.g.
 from __future__ import annotations
 
 from fcu.bus import Topic
-from fcu.msg.actuators import ActuatorMotors, ActuatorServos
+from fcu.msg.actuators import ActuatorMotors, ActuatorServos, ControlAllocatorStatus
 from fcu.msg.commands import MavlinkLog, VehicleCommand, VehicleCommandAck
 from fcu.msg.estimate import (
     BatteryStatus,
@@ -58,3 +58,32 @@ vehicle_local_position_groundtruth = Topic("vehicle_local_position_groundtruth",
 vehicle_global_position_groundtruth = Topic("vehicle_global_position_groundtruth", VehicleGlobalPosition)
 vehicle_attitude_groundtruth = Topic("vehicle_attitude_groundtruth", VehicleAttitude)
 vehicle_angular_velocity_groundtruth = Topic("vehicle_angular_velocity_groundtruth", VehicleAngularVelocity)
+
+# Output side (fcu/output and drivers/output).
+from fcu.msg.outputs import ActuatorArmed, ActuatorOutputs, EscStatus  # noqa: E402
+
+actuator_armed = Topic("actuator_armed", ActuatorArmed)
+actuator_outputs = Topic("actuator_outputs", ActuatorOutputs, queue_len=4)
+esc_status = Topic("esc_status", EscStatus)
+
+# RC input (fcu/rc, drivers/rc).
+from fcu.msg.rc import InputRc, ManualControlSwitches, RcChannels  # noqa: E402
+
+input_rc = Topic("input_rc", InputRc, queue_len=8)
+rc_channels = Topic("rc_channels", RcChannels)
+manual_control_switches = Topic("manual_control_switches", ManualControlSwitches)
+# Every manual-control source (rc_update: SOURCE_RC; MAVLink MANUAL_CONTROL: SOURCE_MAVLINK_0 + n)
+# publishes here; manual_control picks one (PX4's multi-instance manual_control_input).
+manual_control_input = Topic("manual_control_input", ManualControlSetpoint, queue_len=8)
+
+control_allocator_status = Topic("control_allocator_status", ControlAllocatorStatus)
+
+# Navigation progress (takeoff finished), read by the commander. Appended by the commander piece.
+from fcu.msg.mission import MissionResult  # noqa: E402
+
+mission_result = Topic("mission_result", MissionResult)
+
+# Actuator/motor test (commander → fcu/output). Appended by the output piece.
+from fcu.msg.outputs import ActuatorTest  # noqa: E402
+
+actuator_test = Topic("actuator_test", ActuatorTest, queue_len=12)
