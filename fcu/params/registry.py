@@ -20,6 +20,7 @@ PARAM_MODULES: tuple[str, ...] = (
     "fcu.land_detector.params",
     "fcu.mavlink.params",
     "fcu.rc.params",
+    "fcu.output.params",
 )
 
 

@@ -1,0 +1,1 @@
+"""DroneCAN over python-can: ESC RawCommand / servo ArrayCommand out, esc.Status in."""
