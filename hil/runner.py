@@ -30,8 +30,8 @@ from fcu.estimator.module import EstimatorModule
 from fcu.land_detector.module import LandDetectorModule
 from fcu.mavlink.endpoint import MavlinkEndpoint
 from fcu.mavlink.link import MavlinkLink
-from fcu.msg import VehicleLocalPosition, VehicleStatus
-from fcu.msg.topics import vehicle_local_position, vehicle_status
+from fcu.msg import ActuatorMotors, VehicleLocalPosition, VehicleStatus
+from fcu.msg.topics import actuator_motors, vehicle_local_position, vehicle_status
 from fcu.navigation.flight_mode_manager import FlightModeManager
 from fcu.params import Parameters
 from fcu.params.airframe import airframe_path, apply_param_file
@@ -151,5 +151,14 @@ class SimulatedVehicle:
     def stop(self) -> None:
         self.scheduler.stop()
 
-    def close(self) -> None:
+    def shutdown(self) -> None:
+        """Leave every output disarmed and close the links (idempotent)."""
+        self.bus.publish(actuator_motors, ActuatorMotors(timestamp_us=self.now_us))
+        for module in self.scheduler.modules:
+            close = getattr(module, "close", None)
+            if close is not None and module is not self.mavlink.receiver:
+                close()
         self.mavlink.close()
+
+    def close(self) -> None:
+        self.shutdown()

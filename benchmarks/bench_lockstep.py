@@ -1,0 +1,74 @@
+"""Lockstep speed of the whole stack: simulated seconds per wall second.
+
+Runs a simulated quad (all modules at PX4's rates, both PX4 SITL MAVLink links streaming on
+UDP loopback to ports nobody reads) through: boot, arm in Offboard, a 5 m climb and hover,
+streaming a setpoint at 20 Hz from a pymavlink client. Prints the median of several runs.
+
+    .venv/bin/python benchmarks/bench_lockstep.py [--seconds 30] [--runs 5] [--no-links]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+import statistics
+import time
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from fcu.mavlink import open_link  # noqa: E402
+from fcu.mavlink.endpoint import EndpointConfig  # noqa: E402
+from hil.clock import LockstepClock  # noqa: E402
+from hil.runner import SimulatedVehicle  # noqa: E402
+from tests.scenario.harness import Client  # noqa: E402
+
+
+def one_run(seconds: float, with_links: bool, instance: int) -> tuple[float, float]:
+    api = open_link("udp://127.0.0.1:0", "onboard")
+    links = [api]
+    if with_links:
+        links += EndpointConfig.sitl(instance).open()
+    vehicle = SimulatedVehicle(LockstepClock(), links=links)
+    client = Client(api.transport.local_address)
+    mav = client.mav
+    sp = mav.set_position_target_local_ned_encode(0, 1, 1, 1, 3576, 0, 0, -5, 0, 0, 0, 0, 0, 0, 0, 0)
+    client.send(mav.heartbeat_encode(6, 8, 0, 0, 0, 4))
+    for _ in range(10):
+        client.send(sp)
+        vehicle.run_for(0.05)
+    client.send(mav.command_long_encode(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0))
+    vehicle.run_for(0.05)
+    client.send(mav.command_long_encode(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0))
+    t0 = time.perf_counter()
+    sim0 = vehicle.now_us
+    for _ in range(round(seconds * 20)):
+        client.send(sp)
+        vehicle.run_for(0.05)
+        client.poll()
+    wall = time.perf_counter() - t0
+    sim = (vehicle.now_us - sim0) / 1e6
+    z = vehicle.local_position.z
+    vehicle.close()
+    client.close()
+    return sim / wall, z
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=30.0)
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--no-links", action="store_true", help="only the client's link, no SITL links")
+    args = ap.parse_args()
+    speeds = []
+    for i in range(args.runs):
+        rtf, z = one_run(args.seconds, not args.no_links, instance=20 + i)
+        speeds.append(rtf)
+        print(f"run {i + 1}: {rtf:7.1f}x real time (z = {z:.2f} m)")
+    print(f"lockstep, full stack{'' if args.no_links else ' + SITL MAVLink streams'}: "
+          f"median {statistics.median(speeds):.1f}x real time "
+          f"(min {min(speeds):.1f}, max {max(speeds):.1f}, {args.runs} runs of {args.seconds:g} s)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,145 @@
+"""``fcu-emu``: the command line.
+
+``fcu-emu sim`` runs a simulated PX4 quadcopter with MAVLink on UDP exactly where PX4 SITL has
+it (GCS link 18570 → 14550, offboard/API link 14580 → 14540), in real time by default.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
+
+from drivers.url import DriverError
+from fcu.mavlink.endpoint import EndpointConfig, LinkConfig
+from hil.clock import LockstepClock, RealTimeClock
+from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig
+
+LINK_PROFILES = ("normal", "onboard")
+
+
+def parse_link(url: str) -> LinkConfig:
+    """``--mavlink`` value: a transport URL, optionally with ``mode=normal|onboard``
+    (default: onboard for udp/tcp, normal for serial radios)."""
+    parts = urlsplit(url)
+    query = parse_qsl(parts.query)
+    modes = [v for k, v in query if k == "mode"]
+    rest = [(k, v) for k, v in query if k != "mode"]
+    profile = modes[-1] if modes else ("normal" if parts.scheme == "serial" else "onboard")
+    if profile not in LINK_PROFILES:
+        raise argparse.ArgumentTypeError(f"{url}: mode must be one of {', '.join(LINK_PROFILES)}")
+    return LinkConfig(urlunsplit(parts._replace(query=urlencode(rest))), profile)
+
+
+def parse_param(text: str) -> tuple[str, float | int]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"--param takes NAME=VALUE, not {text!r}")
+    try:
+        return name, int(value)
+    except ValueError:
+        try:
+            return name, float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--param {name}: {value!r} is not a number") from None
+
+
+def parse_home(text: str) -> tuple[float, float, float]:
+    try:
+        lat, lon, alt = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--home takes LAT,LON,ALT, not {text!r}") from None
+    return lat, lon, alt
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="fcu-emu", description="A PX4-faithful flight controller emulator.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser("sim", help="run a simulated PX4 quadcopter with SITL's MAVLink links",
+                         description="Run a simulated PX4 quadcopter. MAVLink as PX4 SITL: GCS link "
+                         "udp 18570 -> 14550 (normal streams), offboard API link udp 14580 -> 14540 "
+                         "(onboard streams).")
+    pace = sim.add_mutually_exclusive_group()
+    pace.add_argument("--speed", type=float, default=1.0,
+                      help="simulated seconds per wall second (PX4_SIM_SPEED_FACTOR), default 1")
+    pace.add_argument("--lockstep", action="store_true", help="run as fast as possible (lockstep)")
+    sim.add_argument("--mavlink", action="append", type=parse_link, default=[], metavar="URL",
+                     help="add a MAVLink link: udp://[host]:port?remote=host:port, udpin://host:port, "
+                     "udpout://host:port, tcp://host:port, serial:///dev/ttyX?baud=921600; "
+                     "add mode=normal|onboard to pick the stream set")
+    sim.add_argument("--no-sitl-links", action="store_true",
+                     help="do not open the default SITL UDP links (18570->14550, 14580->14540)")
+    sim.add_argument("--instance", type=int, default=0, help="SITL instance: ports + instance (like px4 -i)")
+    sim.add_argument("--duration", type=float, default=None, metavar="S",
+                     help="stop after S simulated seconds")
+    sim.add_argument("--airframe", type=int, default=4001, help="PX4 SYS_AUTOSTART airframe number")
+    sim.add_argument("--param", action="append", type=parse_param, default=[], metavar="NAME=VALUE",
+                     help="set a parameter (repeatable)")
+    sim.add_argument("--params-file", action="append", type=Path, default=[], metavar="FILE",
+                     help="apply a file of 'param set-default NAME VALUE' lines")
+    sim.add_argument("--seed", type=int, default=0, help="random seed (estimator noise)")
+    sim.add_argument("--home", type=parse_home, default=PX4_SITL_HOME, metavar="LAT,LON,ALT",
+                     help="home position (default PX4 SITL's 47.397742,8.545594,488)")
+    return parser
+
+
+def run_sim(args: argparse.Namespace) -> int:
+    links_cfg = list(args.mavlink)
+    if not args.no_sitl_links:
+        links_cfg = [*EndpointConfig.sitl(args.instance).links, *links_cfg]
+    try:
+        links = EndpointConfig(tuple(links_cfg)).open()
+    except (DriverError, OSError, ValueError) as exc:
+        print(f"fcu-emu: cannot open MAVLink link: {exc}", file=sys.stderr)
+        return 2
+    config = VehicleConfig(airframe=args.airframe, params=dict(args.param),
+                           param_files=tuple(args.params_file), home=args.home, seed=args.seed)
+    clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
+    try:
+        vehicle = SimulatedVehicle(clock, config, links)
+    except (ValueError, KeyError) as exc:
+        for link in links:
+            link.close()
+        print(f"fcu-emu: {exc}", file=sys.stderr)
+        return 2
+
+    pace = "lockstep (as fast as possible)" if args.lockstep else f"real time x{args.speed:g}"
+    print(f"fcu-emu sim: PX4 airframe {args.airframe}, {pace}, "
+          f"home {config.home[0]:.6f},{config.home[1]:.6f},{config.home[2]:g}", flush=True)
+    for link, lc in zip(links, links_cfg, strict=True):
+        print(f"  MAVLink {lc.profile:8s} {link.transport.description}", flush=True)
+
+    def on_sigterm(_signo, _frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, on_sigterm)
+    t0 = time.monotonic()
+    try:
+        if args.duration is None:
+            vehicle.run_forever()
+        else:
+            vehicle.run_for(args.duration)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        vehicle.shutdown()
+    stats = vehicle.scheduler.stats
+    wall = time.monotonic() - t0
+    print(f"fcu-emu sim: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.1f} s "
+          f"({stats.ticks} ticks, {stats.overruns} overruns); outputs disarmed", flush=True)
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command == "sim":
+        return run_sim(args)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,47 @@
+"""Fixtures that start ``fcu-emu sim`` as a real process on PX4 SITL's UDP ports."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def start_sim(*extra: str) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen(
+        [sys.executable, "-m", "hil", "sim", *extra],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+
+
+def stop_sim(proc: subprocess.Popen) -> str:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.stdout.read() if proc.stdout else ""
+
+
+@pytest.fixture
+def sim_process() -> Iterator[subprocess.Popen]:
+    """``fcu-emu sim`` in real time; its output is printed if the test fails."""
+    proc = start_sim()
+    time.sleep(0.2)
+    if proc.poll() is not None:
+        pytest.fail(f"fcu-emu sim exited at once:\n{proc.stdout.read()}")
+    yield proc
+    out = stop_sim(proc)
+    print("---- fcu-emu sim output ----\n" + out)
+    assert proc.returncode == 0, f"fcu-emu sim exit code {proc.returncode}"
