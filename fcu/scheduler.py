@@ -14,12 +14,15 @@ from dataclasses import dataclass, field
 from fcu.module import Module
 
 
-@dataclass(slots=True)
 class _Task:
-    module: Module
-    period_us: int
-    next_due_us: int = 0
-    runs: int = 0
+    __slots__ = ("module", "update", "period_us", "next_due_us", "runs")
+
+    def __init__(self, module: Module, period_us: int, next_due_us: int) -> None:
+        self.module = module
+        self.update = module.update
+        self.period_us = period_us
+        self.next_due_us = next_due_us
+        self.runs = 0
 
 
 @dataclass(slots=True)
@@ -75,12 +78,12 @@ class Scheduler:
             self.stats.lateness_us.append(late)
         t = deadline if clock.is_lockstep else now
         for task in self._tasks:
-            if deadline >= task.next_due_us:
-                task.module.update(t)
+            due = task.next_due_us
+            if deadline >= due:
+                task.update(t)
                 task.runs += 1
-                task.next_due_us += task.period_us
-                if task.next_due_us <= deadline:
-                    task.next_due_us = deadline + task.period_us
+                due += task.period_us
+                task.next_due_us = due if due > deadline else deadline + task.period_us
         self._next_tick_us = deadline + self.tick_us
         self.stats.ticks += 1
         return t
