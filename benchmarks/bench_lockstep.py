@@ -10,10 +10,10 @@ streaming a setpoint at 20 Hz from a pymavlink client. Prints the median of seve
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 import statistics
+import sys
 import time
+from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 

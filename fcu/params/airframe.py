@@ -28,7 +28,8 @@ def parse_param_lines(text: str, source: str = "<text>") -> list[tuple[str, str,
             continue
         words = line.split()
         if len(words) != 4 or words[0] != "param" or words[1] not in ("set-default", "set"):
-            raise ParamFileError(f"{source}:{n}: expected 'param set-default NAME VALUE', got {raw.strip()!r}")
+            raise ParamFileError(
+                f"{source}:{n}: expected 'param set-default NAME VALUE', got {raw.strip()!r}")
         out.append((words[2], words[3], n))
     return out
 
@@ -39,7 +40,8 @@ def apply_param_file(params: Parameters, path: Path | str) -> list[str]:
     names = []
     for name, text, n in parse_param_lines(path.read_text(), str(path)):
         try:
-            value: float | int = float(text) if any(c in text for c in ".eE") or "nan" in text.lower() else int(text)
+            is_float = any(c in text for c in ".eE") or "nan" in text.lower()
+            value: float | int = float(text) if is_float else int(text)
             params.set_default(name, value)
         except UnknownParameter:
             raise ParamFileError(f"{path}:{n}: unknown parameter {name}") from None

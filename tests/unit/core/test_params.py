@@ -1,6 +1,6 @@
 import pytest
 
-from fcu.params import ParamType, Parameters, UnknownParameter, param_bool, param_float, param_int
+from fcu.params import Parameters, ParamType, UnknownParameter, param_bool, param_float, param_int
 from fcu.params.registry import fcu_definitions
 
 
