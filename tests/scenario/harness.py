@@ -28,6 +28,26 @@ MAV_CMD_COMPONENT_ARM_DISARM = 400
 MAV_CMD_DO_SET_MODE = 176
 
 
+def join_statustexts(msgs: list) -> list[tuple[int, str]]:
+    """(severity, text) per logical STATUSTEXT: a message with id 0 stands alone; chunks with
+    the same id are joined in arrival order until a chunk shorter than 50 characters."""
+    out: list[tuple[int, str]] = []
+    pending: dict[int, tuple[int, list[str]]] = {}
+    for m in msgs:
+        text = m.text if isinstance(m.text, str) else m.text.decode("utf-8", "replace")
+        text = text.split("\x00", 1)[0]
+        chunk_id = getattr(m, "id", 0)
+        if chunk_id == 0:
+            out.append((m.severity, text))
+            continue
+        severity, parts = pending.setdefault(chunk_id, (m.severity, []))
+        parts.append(text)
+        if len(text) < 50:
+            out.append((severity, "".join(parts)))
+            del pending[chunk_id]
+    return out
+
+
 class Client:
     """A pymavlink companion computer (sysid 255, compid 190) on a UDP socket."""
 
@@ -73,6 +93,10 @@ class Scenario:
         self.link = open_link("udp://127.0.0.1:0", profile)
         self.vehicle = SimulatedVehicle(LockstepClock(), config, links=[self.link])
         self.client = Client(self.link.transport.local_address)
+        self.heartbeat_period_s: float | None = None
+        """Set (e.g. 1.0) to have ``run`` send the client's GCS HEARTBEAT periodically, as a
+        real client does; None (default) = only the one at start."""
+        self._next_heartbeat_s = 0.0
         self.send(self.client.mav.heartbeat_encode(6, 8, 0, 0, 0, 4))
         self.run(0.1)
 
@@ -87,6 +111,9 @@ class Scenario:
         remaining = seconds
         while remaining > 1e-9:
             chunk = min(0.1, remaining)
+            if self.heartbeat_period_s is not None and self.t + 1e-9 >= self._next_heartbeat_s:
+                self._next_heartbeat_s = self.t + self.heartbeat_period_s
+                self.send(self.client.mav.heartbeat_encode(6, 8, 0, 0, 0, 4))
             hit = self.vehicle.run_for(chunk, until)
             self.client.poll()
             if hit:
@@ -143,6 +170,11 @@ class Scenario:
 
     def texts(self) -> list[str]:
         return [m.text for m in self.client.of_type("STATUSTEXT")]
+
+    def statustexts(self) -> list[tuple[int, str]]:
+        """(severity, text) of every STATUSTEXT so far, chunked long texts (id ≠ 0, 50-char
+        chunks by chunk_seq) joined again as a GCS does."""
+        return join_statustexts(self.client.of_type("STATUSTEXT"))
 
     def heartbeats(self) -> list:
         return self.client.of_type("HEARTBEAT")
