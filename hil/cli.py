@@ -14,10 +14,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
 
+from drivers.output import install_signal_handlers, open_output
 from drivers.url import DriverError
 from fcu.mavlink.endpoint import EndpointConfig, LinkConfig
 from hil.clock import LockstepClock, RealTimeClock
-from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig
+from hil.dynamics.bench import BenchVehicle
+from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig, build_parameters
 
 LINK_PROFILES = ("normal", "onboard")
 
@@ -56,6 +58,35 @@ def parse_home(text: str) -> tuple[float, float, float]:
     return lat, lon, alt
 
 
+def add_run_options(p: argparse.ArgumentParser) -> None:
+    """Options shared by ``sim`` and ``bench``."""
+    pace = p.add_mutually_exclusive_group()
+    pace.add_argument("--speed", type=float, default=1.0,
+                      help="simulated seconds per wall second (PX4_SIM_SPEED_FACTOR), default 1")
+    pace.add_argument("--lockstep", action="store_true", help="run as fast as possible (lockstep)")
+    p.add_argument("--mavlink", action="append", type=parse_link, default=[], metavar="URL",
+                   help="add a MAVLink link: udp://[host]:port?remote=host:port, udpin://host:port, "
+                   "udpout://host:port, tcp://host:port, serial:///dev/ttyX?baud=921600; "
+                   "add mode=normal|onboard to pick the stream set")
+    p.add_argument("--no-sitl-links", action="store_true",
+                   help="do not open the default SITL UDP links (18570->14550, 14580->14540)")
+    p.add_argument("--instance", type=int, default=0, help="SITL instance: ports + instance (like px4 -i)")
+    p.add_argument("--output", action="append", default=[], metavar="URL",
+                   help="drive an actuator output (repeatable): dronecan+socketcan://can0, "
+                   "pwm+sysfs://pwmchip0?channels=0,1, pca9685+i2c://1/0x40, pigpio://host, "
+                   "virtual://name; real outputs stay disarmed unless the URL has arm=1")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="stop after S simulated seconds")
+    p.add_argument("--airframe", type=int, default=4001, help="PX4 SYS_AUTOSTART airframe number")
+    p.add_argument("--param", action="append", type=parse_param, default=[], metavar="NAME=VALUE",
+                   help="set a parameter (repeatable)")
+    p.add_argument("--params-file", action="append", type=Path, default=[], metavar="FILE",
+                   help="apply a file of 'param set-default NAME VALUE' lines (e.g. config/rigs/*)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (estimator noise)")
+    p.add_argument("--home", type=parse_home, default=PX4_SITL_HOME, metavar="LAT,LON,ALT",
+                   help="home position (default PX4 SITL's 47.397742,8.545594,488)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fcu-emu", description="A PX4-faithful flight controller emulator.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -63,27 +94,13 @@ def build_parser() -> argparse.ArgumentParser:
                          description="Run a simulated PX4 quadcopter. MAVLink as PX4 SITL: GCS link "
                          "udp 18570 -> 14550 (normal streams), offboard API link udp 14580 -> 14540 "
                          "(onboard streams).")
-    pace = sim.add_mutually_exclusive_group()
-    pace.add_argument("--speed", type=float, default=1.0,
-                      help="simulated seconds per wall second (PX4_SIM_SPEED_FACTOR), default 1")
-    pace.add_argument("--lockstep", action="store_true", help="run as fast as possible (lockstep)")
-    sim.add_argument("--mavlink", action="append", type=parse_link, default=[], metavar="URL",
-                     help="add a MAVLink link: udp://[host]:port?remote=host:port, udpin://host:port, "
-                     "udpout://host:port, tcp://host:port, serial:///dev/ttyX?baud=921600; "
-                     "add mode=normal|onboard to pick the stream set")
-    sim.add_argument("--no-sitl-links", action="store_true",
-                     help="do not open the default SITL UDP links (18570->14550, 14580->14540)")
-    sim.add_argument("--instance", type=int, default=0, help="SITL instance: ports + instance (like px4 -i)")
-    sim.add_argument("--duration", type=float, default=None, metavar="S",
-                     help="stop after S simulated seconds")
-    sim.add_argument("--airframe", type=int, default=4001, help="PX4 SYS_AUTOSTART airframe number")
-    sim.add_argument("--param", action="append", type=parse_param, default=[], metavar="NAME=VALUE",
-                     help="set a parameter (repeatable)")
-    sim.add_argument("--params-file", action="append", type=Path, default=[], metavar="FILE",
-                     help="apply a file of 'param set-default NAME VALUE' lines")
-    sim.add_argument("--seed", type=int, default=0, help="random seed (estimator noise)")
-    sim.add_argument("--home", type=parse_home, default=PX4_SITL_HOME, metavar="LAT,LON,ALT",
-                     help="home position (default PX4 SITL's 47.397742,8.545594,488)")
+    add_run_options(sim)
+    sim.add_argument("--no-sim", action="store_true",
+                     help="no flight dynamics: the vehicle stays on the bench (outputs only)")
+    bench = sub.add_parser("bench", help="drive real outputs on a test stand (no flight dynamics)",
+                           description="A PX4 on a bench: the same autopilot and MAVLink links as "
+                           "'sim', but the vehicle never moves; use with --output for ESC rigs.")
+    add_run_options(bench)
     return parser
 
 
@@ -99,24 +116,35 @@ def run_sim(args: argparse.Namespace) -> int:
     config = VehicleConfig(airframe=args.airframe, params=dict(args.param),
                            param_files=tuple(args.params_file), home=args.home, seed=args.seed)
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
+    outputs: list = []
+    on_bench = args.command == "bench" or getattr(args, "no_sim", False)
     try:
-        vehicle = SimulatedVehicle(clock, config, links)
-    except (ValueError, KeyError) as exc:
-        for link in links:
-            link.close()
+        params = build_parameters(config)
+        for url in args.output:
+            outputs.append(open_output(url, params))
+        vehicle = SimulatedVehicle(clock, config, links, outputs=outputs,
+                                   model=BenchVehicle() if on_bench else None, params=params)
+    except (DriverError, OSError, ValueError, KeyError) as exc:
+        for item in [*links, *outputs]:
+            item.close()
         print(f"fcu-emu: {exc}", file=sys.stderr)
         return 2
 
     pace = "lockstep (as fast as possible)" if args.lockstep else f"real time x{args.speed:g}"
-    print(f"fcu-emu sim: PX4 airframe {args.airframe}, {pace}, "
+    world = "on a bench (no dynamics)" if on_bench else "simulated dynamics"
+    print(f"fcu-emu {args.command}: PX4 airframe {args.airframe}, {world}, {pace}, "
           f"home {config.home[0]:.6f},{config.home[1]:.6f},{config.home[2]:g}", flush=True)
     for link, lc in zip(links, links_cfg, strict=True):
         print(f"  MAVLink {lc.profile:8s} {link.transport.description}", flush=True)
+    for out in outputs:
+        armable = "may arm" if getattr(out, "allow_arm", False) else "stays disarmed (no arm=1)"
+        print(f"  output  {out.name} ({armable})", flush=True)
 
     def on_sigterm(_signo, _frame):
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, on_sigterm)
+    install_signal_handlers()
     t0 = time.monotonic()
     try:
         if args.duration is None:
@@ -129,14 +157,14 @@ def run_sim(args: argparse.Namespace) -> int:
         vehicle.shutdown()
     stats = vehicle.scheduler.stats
     wall = time.monotonic() - t0
-    print(f"fcu-emu sim: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.1f} s "
+    print(f"fcu-emu {args.command}: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.1f} s "
           f"({stats.ticks} ticks, {stats.overruns} overruns); outputs disarmed", flush=True)
     return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.command == "sim":
+    if args.command in ("sim", "bench"):
         return run_sim(args)
     return 2
 

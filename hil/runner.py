@@ -33,6 +33,7 @@ from fcu.mavlink.link import MavlinkLink
 from fcu.msg import ActuatorMotors, VehicleLocalPosition, VehicleStatus
 from fcu.msg.topics import actuator_motors, vehicle_local_position, vehicle_status
 from fcu.navigation.flight_mode_manager import FlightModeManager
+from fcu.output import OutputModule
 from fcu.params import Parameters
 from fcu.params.airframe import airframe_path, apply_param_file
 from fcu.params.registry import fcu_definitions
@@ -84,21 +85,26 @@ class SimulatedVehicle:
         clock: the run's clock (real time, lockstep or manual).
         config: airframe, parameters, home, seed.
         links: open MAVLink links to serve (may be empty).
-        extra_modules: more modules, run after the simulator and before mavlink_tx
-            (e.g. actuator output drivers).
+        outputs: opened actuator output drivers (``drivers.output.open_output``); when given, an
+            :class:`fcu.output.OutputModule` drives them right after the allocator.
+        model: the vehicle model; default the multicopter from the airframe's parameters
+            (``hil.dynamics.bench.BenchVehicle`` for a vehicle on a test stand).
+        extra_modules: more modules, run after the simulator and before mavlink_tx.
+        params: an already built store (``build_parameters(config)``); default: build one.
     """
 
     def __init__(self, clock, config: VehicleConfig | None = None,
-                 links: Sequence[MavlinkLink] = (), extra_modules: Iterable = ()) -> None:
+                 links: Sequence[MavlinkLink] = (), outputs: Sequence = (),
+                 model=None, extra_modules: Iterable = (), params: Parameters | None = None) -> None:
         self.config = config or VehicleConfig()
         self.clock = clock
         self.bus = Bus()
-        self.params = build_parameters(self.config)
+        self.params = params if params is not None else build_parameters(self.config)
         self.rng = random.Random(self.config.seed)
         lat, lon, alt = self.config.home
         bus, params = self.bus, self.params
 
-        self.dynamics = DynamicsModule(bus, params)
+        self.dynamics = DynamicsModule(bus, params, model)
         self.model = self.dynamics.model
         self.groundtruth = GroundTruthModule(bus, params, self.model, lat, lon, alt)
         self.estimator = EstimatorModule(bus, params, self.rng)
@@ -110,13 +116,15 @@ class SimulatedVehicle:
         self.rate_control = MulticopterRateControl(bus, params)
         self.control_allocator = ControlAllocator(bus, params)
         self.mavlink = MavlinkEndpoint(bus, params, list(links))
+        self.output = OutputModule(bus, params, list(outputs)) if outputs else None
 
         self.scheduler = Scheduler(clock, tick_hz=float(params["IMU_GYRO_RATEMAX"]))
         receiver, streamer = self.mavlink.modules
         for module in (receiver, self.groundtruth, self.estimator, self.land_detector,
                        self.commander, self.flight_mode_manager, self.position_control,
                        self.attitude_control, self.rate_control, self.control_allocator,
-                       self.dynamics, *extra_modules, streamer):
+                       *([self.output] if self.output else []), self.dynamics,
+                       *extra_modules, streamer):
             self.scheduler.add(module)
 
     @property
@@ -152,12 +160,10 @@ class SimulatedVehicle:
         self.scheduler.stop()
 
     def shutdown(self) -> None:
-        """Leave every output disarmed and close the links (idempotent)."""
+        """Leave every output disarmed and close outputs and links (idempotent)."""
         self.bus.publish(actuator_motors, ActuatorMotors(timestamp_us=self.now_us))
-        for module in self.scheduler.modules:
-            close = getattr(module, "close", None)
-            if close is not None and module is not self.mavlink.receiver:
-                close()
+        if self.output is not None:
+            self.output.close()
         self.mavlink.close()
 
     def close(self) -> None:
