@@ -17,6 +17,8 @@ from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
 from drivers.output import install_signal_handlers, open_output
 from drivers.url import DriverError
 from fcu.mavlink.endpoint import EndpointConfig, LinkConfig
+from fcu.params.storage import ParamStorageError, read_param_file
+from hil.cli_params import add_params_subcommand
 from hil.clock import LockstepClock, RealTimeClock
 from hil.dynamics.bench import BenchVehicle
 from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig, build_parameters
@@ -77,11 +79,17 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    "virtual://name; real outputs stay disarmed unless the URL has arm=1")
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
-    p.add_argument("--airframe", type=int, default=4001, help="PX4 SYS_AUTOSTART airframe number")
+    p.add_argument("--airframe", type=int, default=None,
+                   help="PX4 SYS_AUTOSTART airframe number (default: the --param-file's, else 4001)")
     p.add_argument("--param", action="append", type=parse_param, default=[], metavar="NAME=VALUE",
                    help="set a parameter (repeatable)")
     p.add_argument("--params-file", action="append", type=Path, default=[], metavar="FILE",
                    help="apply a file of 'param set-default NAME VALUE' lines (e.g. config/rigs/*)")
+    p.add_argument("--param-file", type=Path, default=None, metavar="FILE",
+                   help="keep parameters in FILE (PX4 BSON, like SITL's parameters.bson): loaded at "
+                   "start, saved after every change")
+    p.add_argument("--mission-file", type=Path, default=None, metavar="FILE",
+                   help="keep uploaded missions, fences and rally points in FILE")
     p.add_argument("--seed", type=int, default=0, help="random seed (estimator noise)")
     p.add_argument("--home", type=parse_home, default=PX4_SITL_HOME, metavar="LAT,LON,ALT",
                    help="home position (default PX4 SITL's 47.397742,8.545594,488)")
@@ -101,6 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
                            description="A PX4 on a bench: the same autopilot and MAVLink links as "
                            "'sim', but the vehicle never moves; use with --output for ESC rigs.")
     add_run_options(bench)
+    add_params_subcommand(sub)
     return parser
 
 
@@ -113,18 +122,27 @@ def run_sim(args: argparse.Namespace) -> int:
     except (DriverError, OSError, ValueError) as exc:
         print(f"fcu-emu: cannot open MAVLink link: {exc}", file=sys.stderr)
         return 2
-    config = VehicleConfig(airframe=args.airframe, params=dict(args.param),
-                           param_files=tuple(args.params_file), home=args.home, seed=args.seed)
+    airframe = args.airframe
+    if airframe is None:
+        stored = args.param_file is not None and args.param_file.exists()
+        try:
+            airframe = int(read_param_file(args.param_file).get("SYS_AUTOSTART", 4001)) if stored else 4001
+        except ParamStorageError as exc:
+            print(f"fcu-emu: {exc}", file=sys.stderr)
+            return 2
+    config = VehicleConfig(airframe=airframe, params=dict(args.param), param_files=tuple(args.params_file),
+                           home=args.home, seed=args.seed, param_file=args.param_file,
+                           mission_file=args.mission_file)
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
     outputs: list = []
     on_bench = args.command == "bench" or getattr(args, "no_sim", False)
     try:
-        params = build_parameters(config)
+        built = build_parameters(config)
         for url in args.output:
-            outputs.append(open_output(url, params))
+            outputs.append(open_output(url, built[0]))
         vehicle = SimulatedVehicle(clock, config, links, outputs=outputs,
-                                   model=BenchVehicle() if on_bench else None, params=params)
-    except (DriverError, OSError, ValueError, KeyError) as exc:
+                                   model=BenchVehicle() if on_bench else None, params=built)
+    except (DriverError, OSError, ValueError, KeyError) as exc:  # ParamStorageError is a ValueError
         for item in [*links, *outputs]:
             item.close()
         print(f"fcu-emu: {exc}", file=sys.stderr)
@@ -132,7 +150,7 @@ def run_sim(args: argparse.Namespace) -> int:
 
     pace = "lockstep (as fast as possible)" if args.lockstep else f"real time x{args.speed:g}"
     world = "on a bench (no dynamics)" if on_bench else "simulated dynamics"
-    print(f"fcu-emu {args.command}: PX4 airframe {args.airframe}, {world}, {pace}, "
+    print(f"fcu-emu {args.command}: PX4 airframe {airframe}, {world}, {pace}, "
           f"home {config.home[0]:.6f},{config.home[1]:.6f},{config.home[2]:g}", flush=True)
     for link, lc in zip(links, links_cfg, strict=True):
         print(f"  MAVLink {lc.profile:8s} {link.transport.description}", flush=True)
@@ -166,6 +184,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.command in ("sim", "bench"):
         return run_sim(args)
+    if args.command == "params":
+        return args.func(args)
     return 2
 
 

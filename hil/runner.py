@@ -30,6 +30,7 @@ from fcu.estimator.module import EstimatorModule
 from fcu.land_detector.module import LandDetectorModule
 from fcu.mavlink.endpoint import MavlinkEndpoint
 from fcu.mavlink.link import MavlinkLink
+from fcu.mavlink.mission_protocol import MavlinkMissionProtocol
 from fcu.msg import ActuatorMotors, VehicleLocalPosition, VehicleStatus
 from fcu.msg.topics import actuator_motors, vehicle_local_position, vehicle_status
 from fcu.navigation.flight_mode_manager import FlightModeManager
@@ -37,6 +38,7 @@ from fcu.output import OutputModule
 from fcu.params import Parameters
 from fcu.params.airframe import airframe_path, apply_param_file
 from fcu.params.registry import fcu_definitions
+from fcu.params.storage import ParamAutosave, snapshot_baseline
 from fcu.scheduler import Scheduler
 from hil.dynamics.module import DynamicsModule
 from hil.params import hil_definitions
@@ -56,6 +58,9 @@ class VehicleConfig:
         param_files: more ``param set-default`` files applied after the airframe.
         home: (lat deg, lon deg, alt m AMSL) of the local origin and take-off point.
         seed: seed of the run's random source (estimator noise).
+        param_file: the stored parameter file (PX4 BSON, SITL's ``parameters.bson``): loaded
+            at start, saved shortly after every change; None = parameters are not kept.
+        mission_file: where uploaded missions/fences/rally points are kept; None = memory only.
     """
 
     airframe: int = 4001
@@ -63,19 +68,30 @@ class VehicleConfig:
     param_files: tuple[Path, ...] = ()
     home: tuple[float, float, float] = PX4_SITL_HOME
     seed: int = 0
+    param_file: Path | None = None
+    mission_file: Path | None = None
 
 
-def build_parameters(config: VehicleConfig) -> Parameters:
-    """Every declared parameter at its default, then the airframe, files and overrides."""
+def build_parameters(config: VehicleConfig) -> tuple[Parameters, ParamAutosave | None]:
+    """The parameter store as PX4 boots it: declared defaults, the airframe's defaults, the
+    extra ``param set-default`` files, the stored parameter file, then ``config.params``.
+
+    Returns the store and, with ``config.param_file``, the autosave module that keeps the file.
+    Raises ParamFileError / ParamStorageError / ValueError on bad files or values.
+    """
     params = Parameters([*fcu_definitions(), *hil_definitions()])
     params.set("SYS_AUTOSTART", config.airframe)
     apply_param_file(params, airframe_path(config.airframe))
     for path in config.param_files:
         apply_param_file(params, path)
+    autosave = None
+    if config.param_file is not None:
+        autosave = ParamAutosave(params, config.param_file, baseline=snapshot_baseline(params))
+        autosave.load()
     for name, value in config.params.items():
         params.set(name, value)
     params.take_changed()
-    return params
+    return params, autosave
 
 
 class SimulatedVehicle:
@@ -90,16 +106,17 @@ class SimulatedVehicle:
         model: the vehicle model; default the multicopter from the airframe's parameters
             (``hil.dynamics.bench.BenchVehicle`` for a vehicle on a test stand).
         extra_modules: more modules, run after the simulator and before mavlink_tx.
-        params: an already built store (``build_parameters(config)``); default: build one.
+        params: what ``build_parameters(config)`` returned, if already built; default: build.
     """
 
     def __init__(self, clock, config: VehicleConfig | None = None,
                  links: Sequence[MavlinkLink] = (), outputs: Sequence = (),
-                 model=None, extra_modules: Iterable = (), params: Parameters | None = None) -> None:
+                 model=None, extra_modules: Iterable = (),
+                 params: tuple[Parameters, ParamAutosave | None] | None = None) -> None:
         self.config = config or VehicleConfig()
         self.clock = clock
         self.bus = Bus()
-        self.params = params if params is not None else build_parameters(self.config)
+        self.params, self.param_autosave = params if params is not None else build_parameters(self.config)
         self.rng = random.Random(self.config.seed)
         lat, lon, alt = self.config.home
         bus, params = self.bus, self.params
@@ -117,14 +134,16 @@ class SimulatedVehicle:
         self.control_allocator = ControlAllocator(bus, params)
         self.mavlink = MavlinkEndpoint(bus, params, list(links))
         self.output = OutputModule(bus, params, list(outputs)) if outputs else None
+        self.mission = MavlinkMissionProtocol(self.mavlink.receiver, mission_file=self.config.mission_file)
 
         self.scheduler = Scheduler(clock, tick_hz=float(params["IMU_GYRO_RATEMAX"]))
         receiver, streamer = self.mavlink.modules
-        for module in (receiver, self.groundtruth, self.estimator, self.land_detector,
+        for module in (receiver, self.mission, self.groundtruth, self.estimator, self.land_detector,
                        self.commander, self.flight_mode_manager, self.position_control,
                        self.attitude_control, self.rate_control, self.control_allocator,
                        *([self.output] if self.output else []), self.dynamics,
-                       *extra_modules, streamer):
+                       *extra_modules, streamer,
+                       *([self.param_autosave] if self.param_autosave else [])):
             self.scheduler.add(module)
 
     @property
@@ -164,6 +183,8 @@ class SimulatedVehicle:
         self.bus.publish(actuator_motors, ActuatorMotors(timestamp_us=self.now_us))
         if self.output is not None:
             self.output.close()
+        if self.param_autosave is not None:
+            self.param_autosave.close()
         self.mavlink.close()
 
     def close(self) -> None:
