@@ -87,3 +87,14 @@ mission_result = Topic("mission_result", MissionResult)
 from fcu.msg.outputs import ActuatorTest  # noqa: E402
 
 actuator_test = Topic("actuator_test", ActuatorTest, queue_len=12)
+
+# MAVLink link status, one message per link (mavlink_tx → commander GCS-loss). Appended by the
+# MAVLink piece.
+from fcu.msg.telemetry import TelemetryStatus  # noqa: E402
+
+telemetry_status = Topic("telemetry_status", TelemetryStatus, queue_len=8)
+
+# Stored plan (fcu/mission via fcu/mavlink/mission_protocol).
+from fcu.msg.mission import Mission  # noqa: E402
+
+mission = Topic("mission", Mission)
