@@ -32,11 +32,27 @@ class Hysteresis:
             self.state = True
         return self.state
 
+    @property
+    def switch_time_us(self) -> int | None:
+        """When the state is (or turns) true if the request stays as it is (None: never)."""
+        if self._requested:
+            return self._since_us + self.delay_us
+        return None
+
+
+NEVER_US = 1 << 62
+
 
 class AutoDisarm:
     def __init__(self) -> None:
         self._landed = Hysteresis()
         self._killed = Hysteresis()
+
+    @property
+    def next_event_us(self) -> int:
+        """Earliest time :meth:`update` can give another answer with unchanged inputs."""
+        times = [t for t in (self._landed.switch_time_us, self._killed.switch_time_us) if t is not None]
+        return min(times) if times else NEVER_US
 
     def update(
         self,

@@ -2,14 +2,25 @@
 
 :class:`CommanderCore` is the logic without a bus: one :meth:`CommanderCore.update` is one pass
 of PX4's 10 ms loop, in PX4's order — land detector, home, auto-disarm, mission progress, manual
-control, offboard signal, mode intention + failsafe, health checks (every 100 ms, or at once when
-something changed, e.g. an offboard setpoint arriving while the signal is lost), commands.
+control, GCS link (telemetry_status, COM_DL_LOSS_T), mode intention + failsafe, health checks
+(every 100 ms, or at once when something changed, e.g. an offboard setpoint arriving while the
+signal is lost), commands (handled last; a mode change shows in the next loop, as on PX4).
 :class:`Commander` is the thin module around it (name "commander", 100 Hz).
+
+Cost: a loop in which nothing happens (no command, no new land detector / manual control /
+mission result / telemetry_status, no offboard_control_mode that matters, no timer due) returns
+after a few comparisons (:meth:`CommanderCore.quiet`); vehicle_status and vehicle_control_mode
+go out at 2 Hz and at once on change, as PX4 publishes them.
 
 Boot mode: the user intention starts at AUTO_LOITER (Hold) — see
 :mod:`fcu.commander.user_mode_intention` — so, as PX4 SITL, HEARTBEAT shows AUTO.LOITER and an
 ``arm()`` right after connecting is accepted once the estimate is valid; a valid manual control
 input before any mode change switches the intention to POSCTL.
+
+Doc-strict (EMU_DOC_STRICT = 1): the stream rules of :mod:`fcu.offboard.doc_strict` act through
+the offboard check; violations (the commander's own and those other modules publish on
+``doc_strict_violation``) are counted, reported as STATUSTEXT WARNING, and summarised by
+:meth:`Commander.doc_strict_summary`.
 """
 
 from __future__ import annotations
@@ -21,10 +32,12 @@ from fcu.bus import Bus
 from fcu.commander.arm_state import FAILSAFE_REASON, ArmConditions, ArmStateMachine, TransitionResult
 from fcu.commander.auto_disarm import AutoDisarm
 from fcu.commander.checks import CheckInputs
-from fcu.commander.checks.offboard import DOC_STRICT_TEXT
+from fcu.commander.checks.offboard import OffboardCheck
 from fcu.commander.command_handler import NAV_STATE_NAMES, CommandHandler
 from fcu.commander.control_mode import vehicle_control_mode
+from fcu.commander.datalink import GcsLinkMonitor
 from fcu.commander.failsafe import Action, Failsafe, FailsafeState, mode_from_action
+from fcu.commander.flags import FailsafeFlags
 from fcu.commander.health_and_arming import HealthAndArmingChecks
 from fcu.commander.home import HomePositionManager, project_global_to_local
 from fcu.commander.user_mode_intention import UserModeIntention
@@ -51,6 +64,15 @@ from fcu.msg.status import (
     VehicleControlMode,
     VehicleLandDetected,
     VehicleStatus,
+)
+from fcu.msg.telemetry import TelemetryStatus
+from fcu.offboard.doc_strict import (
+    STREAM_BEFORE_OFFBOARD,
+    STREAM_RATE,
+    DocStrictReporter,
+    DocStrictViolation,
+    StreamMonitor,
+    doc_strict_violation,
 )
 from fcu.params import Parameters, UnknownParameter
 
@@ -99,7 +121,10 @@ class CommanderInputs:
     new_land_detected: bool = False
     new_mission_result: bool = False
     commands: list[VehicleCommand] = field(default_factory=list)
-    gcs_connection_lost: bool = False
+    telemetry: list[TelemetryStatus] = field(default_factory=list)
+    """``telemetry_status`` messages new this loop (one per link and second)."""
+    doc_violations: list[DocStrictViolation] = field(default_factory=list)
+    """Doc-strict violations other modules reported this loop."""
 
 
 @dataclass(slots=True)
@@ -114,6 +139,10 @@ class CommanderOutputs:
     logs: list[tuple[str, int]] = field(default_factory=list)
 
 
+_QUIET = CommanderOutputs()
+"""Returned by a loop that had nothing to do (never mutated)."""
+
+
 class ParamView:
     """Parameter lookup by name with a per-generation cache; names owned by other modules fall
     back to :data:`FOREIGN_PARAM_DEFAULTS` when not declared."""
@@ -122,6 +151,11 @@ class ParamView:
         self._params = params
         self._gen = params.generation
         self._cache: dict[str, float | int] = {}
+
+    @property
+    def generation(self) -> int:
+        """Changes whenever any parameter changes."""
+        return self._params.generation
 
     def __call__(self, name: str) -> float | int:
         p = self._params
@@ -155,6 +189,7 @@ class CommanderCore:
         self.failsafe = Failsafe(param, self._log)
         self.auto_disarm = AutoDisarm()
         self.home = HomePositionManager()
+        self.gcs = GcsLinkMonitor()
         self.handler = CommandHandler(self)
         self.nav_state: int = self.intention.get()
         self.nav_state_timestamp_us = 0
@@ -178,8 +213,20 @@ class CommanderCore:
         self._throttle_above_center = False
         self._throttle_low = True
         self._last_ocm_flags: tuple[bool, ...] = ()
+        self._last_ocm: OffboardControlMode | None = None
+        self._fs_flags: FailsafeFlags | None = None
+        self._next_due_us = 0
+        self._last_param_gen = -1
+        self._param_calls = 0
+        self._fs_armed = False
+        self._fs_intended = -1
         self._now_us = 0
-        self._doc_violation = False
+        self.doc = DocStrictReporter()
+        self.doc_stream = StreamMonitor()
+        self._offboard_check = next(
+            (c for c in self.checks.checks if isinstance(c, OffboardCheck)), OffboardCheck()
+        )
+        self._stream_ocm: OffboardControlMode | None = None
 
     @classmethod
     def from_parameters(cls, params: Parameters) -> CommanderCore:
@@ -206,16 +253,22 @@ class CommanderCore:
             i.manual_control,
             self.home.home,
             i.battery,
-            i.gcs_connection_lost,
+            self.gcs.lost,
+            self.doc_stream if self.doc_strict else None,
         )
+
+    @property
+    def doc_strict(self) -> bool:
+        """EMU_DOC_STRICT = 1: the Offboard page's rules are enforced and violations reported."""
+        return bool(self.param("EMU_DOC_STRICT"))
+
+    def doc_strict_summary(self) -> str:
+        """Violations of the Offboard documentation so far (for the CLI at exit)."""
+        return self.doc.summary()
 
     def _run_checks(self, now_us: int) -> None:
         self.checks.update(now_us, self.armed, self.nav_state, self._check_inputs(), self.vehicle_type)
         self._last_check_us = now_us
-        doc = any(f.message == DOC_STRICT_TEXT for f in self.checks.failures)
-        if doc and not self._doc_violation:
-            self.log(DOC_STRICT_TEXT, Severity.WARNING)
-        self._doc_violation = doc
         ok = self.checks.can_arm(self.nav_state)
         if ok != self._pre_flight_checks_pass:
             self._pre_flight_checks_pass = ok
@@ -236,6 +289,8 @@ class CommanderCore:
         )
         res = self.arming.arm(now_us, reason, run_checks, cond)
         self._flush_arm_texts()
+        if res == TransitionResult.DENIED and self.nav_state == NavState.OFFBOARD:
+            self._doc_refused(now_us, "arming in Offboard")
         if res == TransitionResult.CHANGED:
             if int(self.param("COM_HOME_EN")):
                 self.home.set_from_estimate(now_us, self._in.local_position, self._in.global_position)
@@ -263,7 +318,20 @@ class CommanderCore:
         self.arming.texts.clear()
 
     def request_mode(self, nav_state: int) -> bool:
-        return self.intention.change(nav_state, self.armed, self.nav_state)
+        ok = self.intention.change(nav_state, self.armed, self.nav_state)
+        if not ok and nav_state == NavState.OFFBOARD:
+            self._doc_refused(self._now_us, "switch to Offboard while armed")
+        return ok
+
+    def _doc_refused(self, now_us: int, what: str) -> None:
+        if self._offboard_check.doc_blocked and self.doc_strict:
+            self.doc.report(STREAM_BEFORE_OFFBOARD, now_us, what)
+            self._flush_doc_texts()
+
+    def _flush_doc_texts(self) -> None:
+        if self.doc.texts:
+            self._out.logs.extend(self.doc.texts)
+            self.doc.texts.clear()
 
     def reject_mode(self, now_us: int, nav_state: int) -> None:
         if now_us - self._last_reject_us > REJECT_TEXT_INTERVAL_US:
@@ -282,53 +350,107 @@ class CommanderCore:
 
     # -- loop -----------------------------------------------------------------------------
     def update(self, now_us: int, inputs: CommanderInputs) -> CommanderOutputs:
-        """One commander loop at ``now_us`` (µs)."""
+        """One commander loop at ``now_us`` (µs).
+
+        Cheap unless something happened: the failsafe state machine runs only when its inputs
+        changed (new check results, arming, mode intention, a sticks takeover) or while a
+        failsafe delay is counting down; checks run at 10 Hz and at once on changes; status and
+        control mode are published at 2 Hz and on change (PX4's rates).
+        """
+        if self.quiet(now_us, inputs):
+            return _QUIET
+        return self.loop(now_us, inputs)
+
+    def quiet(self, now_us: int, inputs: CommanderInputs) -> bool:
+        """True if a loop at ``now_us`` would do nothing: no command, no new land detector /
+        manual control / mission result, no offboard_control_mode that matters, no parameter
+        change, and no check, publication or timer due. Reads only the event fields of
+        ``inputs`` (not the estimates); records a new setpoint's timing for doc-strict."""
+        ocm = inputs.offboard_control_mode
+        if inputs.new_offboard_control_mode and ocm is not self._stream_ocm and ocm is not None:
+            self._stream_ocm = ocm
+            if self._on_setpoint(now_us, ocm):
+                return False
+        if (
+            now_us >= self._next_due_us
+            or inputs.doc_violations
+            or inputs.commands
+            or inputs.new_land_detected
+            or inputs.new_manual_control
+            or inputs.new_mission_result
+            or inputs.telemetry
+            or self._param_generation() != self._last_param_gen
+        ):
+            return False
+        if ocm is not self._last_ocm:
+            if self._ocm_matters(ocm):
+                return False
+            self._last_ocm = ocm
+        return True
+
+    def _on_setpoint(self, now_us: int, ocm: OffboardControlMode) -> bool:
+        """Doc-strict stream timing; True if a violation was reported (a loop must follow)."""
+        if not self.doc_strict:
+            return False
+        slow = self.doc_stream.on_setpoint(ocm.timestamp_us)
+        if slow and self.armed and self.nav_state == NavState.OFFBOARD:
+            gap_ms = self.doc_stream.last_interval_us // 1000
+            self.doc.report(STREAM_RATE, now_us, f"gap {gap_ms} ms")
+            return True
+        return False
+
+    def loop(self, now_us: int, inputs: CommanderInputs) -> CommanderOutputs:
+        """One full loop, whether or not :meth:`quiet`."""
         self._now_us = now_us
         self._in = inputs
+        ocm = inputs.offboard_control_mode
+        gen = self._param_generation()
+        self._last_param_gen = gen
         out = self._out = CommanderOutputs()
-        self.home.changed = False
-        self._land_detector(now_us, inputs)
-        self.home.auto_update(
-            now_us,
-            bool(int(self.param("COM_HOME_EN"))),
-            not self.armed and self.landed,
-            inputs.local_position,
-            inputs.global_position,
-        )
-        self._auto_disarm(now_us)
-        self._mission_progress(inputs)
-        self._manual_control(inputs)
+        home = self.home
+        home.changed = False
+        if inputs.new_land_detected:
+            self._land_detector(now_us, inputs)
+        if not self.armed and self.landed and not home.valid:
+            home.auto_update(
+                now_us,
+                bool(int(self.param("COM_HOME_EN"))),
+                True,
+                inputs.local_position,
+                inputs.global_position,
+            )
+        if self.armed:
+            self._auto_disarm(now_us)
+        if inputs.new_mission_result:
+            self._mission_progress(inputs)
+        if inputs.new_manual_control:
+            self._manual_control(inputs)
+        self._data_link(now_us, inputs)
+        for v in inputs.doc_violations:
+            self.doc.report(v.rule, v.timestamp_us, v.detail)
+        self._flush_doc_texts()
         if inputs.new_offboard_control_mode and self.checks.flags.offboard_control_signal_lost:
             self._status_changed = True
         changed = self._mode_and_failsafe(now_us)
-        if now_us >= self._last_check_us + CHECK_INTERVAL_US or self._status_changed or changed:
+        if changed or self._status_changed or now_us >= self._last_check_us + CHECK_INTERVAL_US:
             self._run_checks(now_us)
-        for cmd in inputs.commands:
-            ack = self.handler.handle(now_us, cmd)
-            if ack is not None:
-                out.acks.append(ack)
+        if inputs.commands:
+            for cmd in inputs.commands:
+                ack = self.handler.handle(now_us, cmd)
+                if ack is not None:
+                    out.acks.append(ack)
             self._status_changed = True
-        ocm = inputs.offboard_control_mode
-        ocm_flags = (
-            ()
-            if ocm is None
-            else (
-                ocm.position,
-                ocm.velocity,
-                ocm.acceleration,
-                ocm.attitude,
-                ocm.body_rate,
-                ocm.thrust_and_torque,
-                ocm.direct_actuator,
-            )
-        )
-        ocm_changed = self.nav_state == NavState.OFFBOARD and ocm_flags != self._last_ocm_flags
-        self._last_ocm_flags = ocm_flags
+        ocm_changed = False
+        if ocm is not self._last_ocm:
+            self._last_ocm = ocm
+            flags = _ocm_flags(ocm)
+            ocm_changed = self.nav_state == NavState.OFFBOARD and flags != self._last_ocm_flags
+            self._last_ocm_flags = flags
         if (
-            now_us >= self._last_publish_us + STATUS_INTERVAL_US
+            changed
             or self._status_changed
-            or changed
             or ocm_changed
+            or now_us >= self._last_publish_us + STATUS_INTERVAL_US
         ):
             self._vcm = vehicle_control_mode(now_us, self.nav_state, self.armed, ocm, self.vehicle_type)
             out.control_mode = self._vcm
@@ -342,10 +464,42 @@ class CommanderCore:
                 termination=term,
             )
             self._last_publish_us = now_us
-        if self.home.changed:
-            out.home = self.home.home
+        if home.changed:
+            out.home = home.home
         self._status_changed = False
+        self._next_due_us = self._next_due(now_us)
         return out
+
+    def _next_due(self, now_us: int) -> int:
+        """When the next full loop is needed if no input event arrives before."""
+        if (
+            self.failsafe.timing_active
+            or self._sticks_takeover_request
+            or self.intention.change_pending
+            or self.checks.flags is not self._fs_flags
+            or self.armed != self._fs_armed
+            or self.intention.get() != self._fs_intended
+            or (not self.armed and self.landed and not self.home.valid)
+        ):
+            return now_us + 1
+        due = min(self._last_check_us + CHECK_INTERVAL_US, self._last_publish_us + STATUS_INTERVAL_US)
+        if self.armed:
+            due = min(due, self.auto_disarm.next_event_us)
+        return min(due, self.gcs.deadline_us(float(self.param("COM_DL_LOSS_T"))))
+
+    def _ocm_matters(self, ocm: OffboardControlMode | None) -> bool:
+        """A new offboard_control_mode needs a full loop: the signal is flagged lost (re-check at
+        once) or, in Offboard, its flags changed (republish the control mode)."""
+        if self.checks.flags.offboard_control_signal_lost:
+            return True
+        return self.nav_state == NavState.OFFBOARD and _ocm_flags(ocm) != self._last_ocm_flags
+
+    def _param_generation(self) -> int:
+        gen = getattr(self.param, "generation", None)
+        if gen is None:
+            self._param_calls += 1
+            return self._param_calls
+        return gen
 
     def _land_detector(self, now_us: int, i: CommanderInputs) -> None:
         if not i.new_land_detected or i.land_detected is None:
@@ -423,10 +577,31 @@ class CommanderCore:
             if not self.intention.ever_had_mode_change and (is_mavlink or not mode_switch_mapped):
                 self.intention.change(NavState.POSCTL, False, self.nav_state, force=True)
 
+    def _data_link(self, now_us: int, i: CommanderInputs) -> None:
+        g = self.gcs
+        changed = g.on_telemetry(i.telemetry) if i.telemetry else False
+        if g.update(now_us, float(self.param("COM_DL_LOSS_T"))) or changed:
+            self._status_changed = True
+        if g.texts:
+            self._out.logs.extend(g.texts)
+            g.texts.clear()
+
     def _mode_and_failsafe(self, now_us: int) -> bool:
-        prev_nav, prev_action = self.nav_state, self.failsafe.selected_action
-        state = FailsafeState(self.armed, self.intention.get(), self.vehicle_type)
+        fs = self.failsafe
         requested = self.intention.take_had_mode_change()
+        flags, armed, intended = self.checks.flags, self.armed, self.intention.get()
+        if (
+            flags is self._fs_flags
+            and armed == self._fs_armed
+            and intended == self._fs_intended
+            and not requested
+            and not self._sticks_takeover_request
+            and not fs.timing_active
+        ):
+            return False
+        self._fs_flags, self._fs_armed, self._fs_intended = flags, armed, intended
+        prev_nav, prev_action = self.nav_state, fs.selected_action
+        state = FailsafeState(self.armed, self.intention.get(), self.vehicle_type)
         new_mode = self.failsafe.update(
             now_us, state, requested, self._sticks_takeover_request, self.checks.flags
         )
@@ -458,7 +633,7 @@ class CommanderCore:
             latest_disarming_reason=a.latest_disarming_reason,
             failsafe=self.failsafe.in_failsafe,
             failsafe_and_user_took_over=self.failsafe.user_takeover_active,
-            gcs_connection_lost=self._in.gcs_connection_lost,
+            gcs_connection_lost=self.gcs.lost,
             rc_signal_lost=self.checks.flags.manual_control_signal_lost,
             vehicle_type=self.vehicle_type,
             system_type=self.system_type,
@@ -468,6 +643,20 @@ class CommanderCore:
         )
 
 
+def _ocm_flags(ocm: OffboardControlMode | None) -> tuple[bool, ...]:
+    if ocm is None:
+        return ()
+    return (
+        ocm.position,
+        ocm.velocity,
+        ocm.acceleration,
+        ocm.attitude,
+        ocm.body_rate,
+        ocm.thrust_and_torque,
+        ocm.direct_actuator,
+    )
+
+
 class Commander:
     """The commander module (PX4 ``commander``): topics in; ``actuator_armed``, ``vehicle_status``,
     ``vehicle_control_mode``, ``vehicle_command_ack``, ``mavlink_log``, ``home_position`` out.
@@ -475,7 +664,8 @@ class Commander:
     Reads ``vehicle_command`` (queued), ``offboard_control_mode``, ``vehicle_local_position``,
     ``vehicle_global_position``, ``vehicle_attitude``, ``vehicle_angular_velocity``,
     ``vehicle_land_detected``, ``manual_control_setpoint``, ``battery_status``,
-    ``mission_result``. Runs at 100 Hz (PX4's 10 ms loop).
+    ``mission_result``, ``telemetry_status`` (queued, GCS link state), ``doc_strict_violation``
+    (queued). Runs at 100 Hz (PX4's 10 ms loop).
     """
 
     name = "commander"
@@ -497,28 +687,58 @@ class Commander:
         self._manual = bus.subscribe(t.manual_control_setpoint)
         self._battery = bus.subscribe(t.battery_status)
         self._mission = bus.subscribe(t.mission_result)
+        self._telemetry = bus.subscribe(t.telemetry_status)
+        self._doc = bus.subscribe(doc_strict_violation)
         self._inputs = CommanderInputs()
+
+    def doc_strict_summary(self) -> str:
+        """Doc-strict violations of this run, for the CLI to print at exit."""
+        return self.core.doc_strict_summary()
 
     def update(self, now_us: int) -> None:
         i = self._inputs
         i.new_offboard_control_mode = self._ocm.updated()
+        if i.new_offboard_control_mode:
+            i.offboard_control_mode = self._ocm.get()
         i.new_manual_control = self._manual.updated()
+        if i.new_manual_control:
+            i.manual_control = self._manual.get()
         i.new_land_detected = self._land.updated()
+        if i.new_land_detected:
+            i.land_detected = self._land.get()
         i.new_mission_result = self._mission.updated()
-        i.offboard_control_mode = self._ocm.get()
-        i.manual_control = self._manual.get()
-        i.land_detected = self._land.get()
-        i.mission_result = self._mission.get()
+        if i.new_mission_result:
+            i.mission_result = self._mission.get()
+        if self._cmd.updated():
+            cmds = []
+            while (c := self._cmd.update()) is not None:
+                cmds.append(c)
+            i.commands = cmds
+        elif i.commands:
+            i.commands = []
+        if self._telemetry.updated():
+            tel = []
+            while (m := self._telemetry.update()) is not None:
+                tel.append(m)
+            i.telemetry = tel
+        elif i.telemetry:
+            i.telemetry = []
+        if self._doc.updated():
+            docs = []
+            while (v := self._doc.update()) is not None:
+                docs.append(v)
+            i.doc_violations = docs
+        elif i.doc_violations:
+            i.doc_violations = []
+        core = self.core
+        if core.quiet(now_us, i):
+            return
         i.local_position = self._lpos.get()
         i.global_position = self._gpos.get()
         i.attitude = self._att.get()
         i.angular_velocity = self._angvel.get()
         i.battery = self._battery.get()
-        cmds = []
-        while (c := self._cmd.update()) is not None:
-            cmds.append(c)
-        i.commands = cmds
-        out = self.core.update(now_us, i)
+        out = core.loop(now_us, i)
         bus, t = self._bus, self._t
         for text, sev in out.logs:
             bus.publish(t.mavlink_log, MavlinkLog(timestamp_us=now_us, text=text, severity=sev))

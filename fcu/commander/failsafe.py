@@ -191,6 +191,12 @@ class FailsafeFramework:
             return self.selected_action != Action.NONE
         return self.selected_action > Action.WARN
 
+    @property
+    def timing_active(self) -> bool:
+        """True while a delay counts down (the Hold before a delayed action): the caller must
+        then run :meth:`update` every cycle; otherwise only when its inputs changed."""
+        return self._current_delay_us > 0 or self.delayed_action != Action.NONE
+
     # -- per-condition bookkeeping -------------------------------------------------------
     def check_failsafe(self, caller: int, failure: bool, options: ActionOptions | Action) -> bool:
         """Report a condition's state; adds, updates or removes its action. Returns ``failure``."""
@@ -328,10 +334,11 @@ class FailsafeFramework:
         return new_mode
 
     def _notify(self, action: Action, delayed: Action) -> None:
+        """PX4 ``notifyUser``: the STATUSTEXT part (a Warn only raises an event, no text)."""
         if action == Action.HOLD and delayed != Action.NONE:
             delay_s = (self._current_delay_us + 500_000) // 1_000_000
-            self._log(f"Failsafe activated, entering Hold for {delay_s} seconds", Severity.CRITICAL)
-        else:
+            self._log(f"Failsafe activated: entering Hold for {delay_s} seconds", Severity.CRITICAL)
+        elif action != Action.WARN:
             self._log("Failsafe activated", Severity.CRITICAL)
 
     def _select(

@@ -27,6 +27,7 @@ class HealthAndArmingChecks:
         self._no_arm: frozenset[int] = frozenset()
         self._no_run: frozenset[int] = frozenset()
         self.ran = False
+        self._key: tuple[int, ...] = ()
 
     def update(
         self,
@@ -36,19 +37,28 @@ class HealthAndArmingChecks:
         inputs: CheckInputs,
         vehicle_type: int = VEHICLE_TYPE_ROTARY_WING,
     ) -> None:
-        """Run every check once (PX4 runs this at 10 Hz and on changes)."""
+        """Run every check once (PX4 runs this at 10 Hz and on changes).
+
+        ``flags`` is replaced by a new object only when a flag changed, so a reader can tell
+        "new results" by identity.
+        """
         flags = FailsafeFlags()
         ctx = CheckContext(now_us, armed, nav_state, self._param, inputs, flags, vehicle_type)
         failures: list[Failure] = []
         for c in self.checks:
             failures.extend(c.check(ctx))
-        no_arm: set[int] = set()
-        no_run: set[int] = set()
-        for fl in failures:
-            no_arm |= fl.arming_modes
-            no_run |= fl.run_modes
-        self.flags, self.failures = flags, failures
-        self._no_arm, self._no_run = frozenset(no_arm), frozenset(no_run)
+        key = tuple(map(id, failures))
+        if key != self._key:
+            no_arm: set[int] = set()
+            no_run: set[int] = set()
+            for fl in failures:
+                no_arm |= fl.arming_modes
+                no_run |= fl.run_modes
+            self._no_arm, self._no_run = frozenset(no_arm), frozenset(no_run)
+            self._key = key
+        if flags != self.flags:
+            self.flags = flags
+        self.failures = failures
         self.ran = True
 
     def can_arm(self, nav_state: int) -> bool:

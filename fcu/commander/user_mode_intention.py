@@ -72,6 +72,11 @@ class UserModeIntention:
         """Back to the last intended mode that allows arming."""
         self._intended = self._after_disarm
 
+    @property
+    def change_pending(self) -> bool:
+        """An accepted change not yet taken by :meth:`take_had_mode_change`."""
+        return self._had_mode_change
+
     def take_had_mode_change(self) -> bool:
         """True once after each accepted change (PX4 ``getHadModeChangeAndClear``)."""
         out, self._had_mode_change = self._had_mode_change, False

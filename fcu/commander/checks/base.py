@@ -24,6 +24,7 @@ from fcu.msg.estimate import (
 from fcu.msg.manual import ManualControlSetpoint
 from fcu.msg.offboard import OffboardControlMode
 from fcu.msg.status import VEHICLE_TYPE_ROTARY_WING, HomePosition, NavState
+from fcu.offboard.doc_strict import StreamMonitor
 
 ALL_MODES: frozenset[int] = frozenset(int(n) for n in NavState)
 NO_MODES: frozenset[int] = frozenset()
@@ -59,6 +60,8 @@ class CheckInputs:
     home: HomePosition | None = None
     battery: BatteryStatus | None = None
     gcs_connection_lost: bool = False
+    doc_stream: StreamMonitor | None = None
+    """Doc-strict setpoint stream timing (None = firmware behaviour)."""
 
 
 @dataclass(slots=True)

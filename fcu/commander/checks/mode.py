@@ -38,8 +38,12 @@ def _modes_needing(vehicle_type: int, *fields: str) -> frozenset[int]:
 
 
 class ModeCheck:
+    """Failure objects are built once per (vehicle type, message) and reused, so a check cycle
+    allocates nothing when the health state does not change."""
+
     def __init__(self) -> None:
         self._cache: dict[tuple[int, tuple[str, ...]], frozenset[int]] = {}
+        self._failures: dict[tuple[int, str, int, bool], Failure | None] = {}
 
     def _modes(self, vehicle_type: int, *fields: str) -> frozenset[int]:
         key = (vehicle_type, fields)
@@ -48,51 +52,64 @@ class ModeCheck:
             m = self._cache[key] = _modes_needing(vehicle_type, *fields)
         return m
 
+    def _failure(
+        self, vt: int, message: str, severity: int, fields: tuple[str, ...], run: bool = True
+    ) -> Failure | None:
+        key = (vt, message, severity, run)
+        if key in self._failures:
+            return self._failures[key]
+        modes = self._modes(vt, *fields)
+        f = None
+        if modes:
+            f = Failure(
+                message, arming_modes=modes, run_modes=modes if run else frozenset(), severity=severity
+            )
+        self._failures[key] = f
+        return f
+
     def check(self, ctx: CheckContext) -> list[Failure]:
         f, vt = ctx.flags, ctx.vehicle_type
         out: list[Failure] = []
+        get = self._failure
         if not ctx.armed and requirements_for(ctx.nav_state, vt).prevent_arming:
-            out.append(
-                Failure(
-                    "Mode not suitable for arming",
-                    arming_modes=self._modes(vt, "prevent_arming"),
-                    severity=Severity.INFO,
-                )
-            )
-
-        def add(modes: frozenset[int], message: str, severity: int) -> None:
-            if modes:
-                out.append(Failure(message, arming_modes=modes, run_modes=modes, severity=severity))
-
-        add(
-            self._modes(vt, "angular_velocity") if f.angular_velocity_invalid else frozenset(),
-            _ESTIMATE_RULES[0][2],
-            _ESTIMATE_RULES[0][3],
-        )
-        add(
-            self._modes(vt, "attitude") if f.attitude_invalid else frozenset(),
-            _ESTIMATE_RULES[1][2],
-            _ESTIMATE_RULES[1][3],
-        )
-        local = set()
+            x = get(vt, "Mode not suitable for arming", Severity.INFO, ("prevent_arming",), run=False)
+            if x is not None:
+                out.append(x)
+        picks: list[Failure | None] = []
+        if f.angular_velocity_invalid:
+            picks.append(get(vt, _ESTIMATE_RULES[0][2], _ESTIMATE_RULES[0][3], _ESTIMATE_RULES[0][1]))
+        if f.attitude_invalid:
+            picks.append(get(vt, _ESTIMATE_RULES[1][2], _ESTIMATE_RULES[1][3], _ESTIMATE_RULES[1][1]))
+        pos_fields = ()
         if f.local_position_invalid:
-            local |= self._modes(vt, "local_position")
+            pos_fields += ("local_position",)
         if f.local_position_invalid_relaxed:
-            local |= self._modes(vt, "local_position_relaxed")
-        add(frozenset(local), "Navigation error: No valid position estimate", Severity.ERROR)
+            pos_fields += ("local_position_relaxed",)
+        if pos_fields:
+            picks.append(get(vt, "Navigation error: No valid position estimate", Severity.ERROR, pos_fields))
         if f.global_position_invalid:
-            add(
-                self._modes(vt, "global_position", "global_position_relaxed"),
-                "Navigation error: No valid global position estimate",
-                Severity.ERROR,
+            picks.append(
+                get(
+                    vt,
+                    "Navigation error: No valid global position estimate",
+                    Severity.ERROR,
+                    ("global_position", "global_position_relaxed"),
+                )
             )
         for flag, fields, message, severity in _ESTIMATE_RULES[2:]:
             if getattr(f, flag):
-                add(self._modes(vt, *fields), message, severity)
+                picks.append(get(vt, message, severity, fields))
         if f.manual_control_signal_lost:
             severity = Severity.ERROR if int(ctx.param("COM_RC_IN_MODE")) == 4 else Severity.WARNING
-            add(self._modes(vt, "manual_control"), "No manual control input", severity)
+            picks.append(get(vt, "No manual control input", severity, ("manual_control",)))
+        out.extend(x for x in picks if x is not None)
         nope = self._modes(vt, "not_possible")
         if nope:
-            out.append(Failure("Mode not supported", run_modes=nope, severity=Severity.ERROR))
+            key = (vt, "Mode not supported", Severity.ERROR, True)
+            x = self._failures.get(key)
+            if x is None:
+                x = self._failures[key] = Failure(
+                    "Mode not supported", run_modes=nope, severity=Severity.ERROR
+                )
+            out.append(x)
         return out

@@ -106,7 +106,7 @@ def test_rc_loss_holds_for_com_fail_act_t_then_rtl():
         healthy(manual_control_signal_lost=True),
     )
     assert fs.selected_action == Action.HOLD and fs.delayed_action == Action.RTL
-    assert logs[-1] == ("Failsafe activated, entering Hold for 5 seconds", Severity.CRITICAL)
+    assert logs[-1] == ("Failsafe activated: entering Hold for 5 seconds", Severity.CRITICAL)
     now = t + 10_000
     while now < t + 6_000_000 and fs.selected_action == Action.HOLD:
         now += 100_000

@@ -103,6 +103,7 @@ def test_battery_low_is_a_warning_not_a_failsafe(rig):
     rig.run_s(0.3)
     assert rig.commander.core.failsafe.selected_action == Action.WARN
     assert not rig.status.failsafe and rig.status.nav_state == NavState.AUTO_LOITER
+    assert "Failsafe activated" not in rig.text_list()  # a Warn raises an event, no STATUSTEXT
 
 
 def test_battery_critical_with_com_low_bat_act_land(make_rig):
@@ -115,6 +116,6 @@ def test_battery_critical_with_com_low_bat_act_land(make_rig):
     r.run_s(0.3)
     # "Auto" takeover: Hold for COM_FAIL_ACT_T first, then the action
     assert r.status.nav_state == NavState.AUTO_LOITER and r.status.failsafe
-    assert ("Failsafe activated, entering Hold for 5 seconds", Severity.CRITICAL) in r.texts
+    assert ("Failsafe activated: entering Hold for 5 seconds", Severity.CRITICAL) in r.texts
     r.run_s(5.0)
     assert r.status.nav_state == NavState.AUTO_LAND and r.status.failsafe

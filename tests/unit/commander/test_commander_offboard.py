@@ -47,13 +47,29 @@ def test_doc_strict_requires_one_second_of_stream(make_rig):
     r.start_stream()
     r.run_s(0.5)
     assert r.set_mode(6) == TEMP_REJECTED
-    assert ("[doc-strict] Offboard needs setpoints for > 1 s at >= 2 Hz", Severity.WARNING) in r.texts
+    assert ("doc-strict: need >1 s of setpoints at >=2 Hz", Severity.WARNING) in r.texts
+    assert r.commander.core.doc.counts == {"stream-before-offboard": 1}
     r.run_s(0.7)
     assert r.set_mode(6) == ACCEPTED
     r.set_landed(False)
     r.sp_period_us = 700_000  # 1.4 Hz: fine for the firmware (COM_OF_LOSS_T 1 s), not for the doc
-    r.run_s(2.0)
+    r.run_s(0.75)
+    assert r.status.nav_state == NavState.OFFBOARD  # first slow gap: reported, not yet lost
+    assert ("doc-strict: setpoint stream below 2 Hz", Severity.WARNING) in r.texts
+    r.run_s(1.0)
     assert r.status.nav_state == NavState.POSCTL and r.status.failsafe
+    assert "stream-rate" in r.commander.core.doc_strict_summary()
+
+
+def test_doc_strict_disarmed_switch_accepted_arming_needs_the_stream(make_rig):
+    r = make_rig(EMU_DOC_STRICT=1)
+    r.start_stream()
+    r.step()
+    assert r.set_mode(6) == ACCEPTED
+    assert r.arm() == TEMP_REJECTED
+    assert r.commander.core.doc.counts == {"stream-before-offboard": 1}
+    r.run_s(1.1)
+    assert r.arm() == ACCEPTED
 
 
 def test_1_4_hz_stream_is_enough_for_the_firmware(rig):
@@ -199,3 +215,15 @@ def test_flags_change_updates_control_mode_in_offboard(rig):
     cm = rig.control_mode
     assert cm.flag_control_rates_enabled and not cm.flag_control_attitude_enabled
     assert not cm.flag_multicopter_position_control_enabled
+
+
+def test_quiet_loops_publish_status_at_2_hz_and_changes_at_once(rig):
+    before = rig.bus.generation(t.vehicle_status)
+    rig.run_s(2.0)
+    assert rig.bus.generation(t.vehicle_status) - before == 4  # nothing happens: PX4's 2 Hz
+    rig.start_stream()
+    rig.step()
+    rig.set_mode(6)  # handled last in its loop; the next loop switches (as PX4)
+    rig.step()
+    assert rig.status.nav_state == NavState.OFFBOARD
+    assert rig.status.timestamp_us == rig.now_us - 10_000  # published in the loop that switched

@@ -33,7 +33,16 @@ P = {
 def state(x=0.0, y=0.0, z=0.0, heading=0.0, manual=None, landed=False) -> TaskState:
     return TaskState(
         lpos=VehicleLocalPosition(
-            0, xy_valid=True, z_valid=True, x=x, y=y, z=z, heading=heading, ref_alt=400.0
+            0,
+            xy_valid=True,
+            z_valid=True,
+            v_xy_valid=True,
+            v_z_valid=True,
+            x=x,
+            y=y,
+            z=z,
+            heading=heading,
+            ref_alt=400.0,
         ),
         param=P.__getitem__,
         manual=manual,
@@ -71,6 +80,16 @@ def test_land_and_descend_setpoints():
     d.activate(0, state())
     sp = d.update(1, state())
     assert sp.velocity_ned[2] == 0.7 and sp.acceleration_ned[:2] == (0.0, 0.0)
+    assert math.isnan(sp.acceleration_ned[2]) and math.isnan(sp.position_ned[2])
+
+
+def test_descend_without_vertical_velocity_uses_fixed_downward_acceleration():
+    d = Descend()
+    blind = state()
+    blind.lpos.v_z_valid = False
+    d.activate(0, blind)
+    sp = d.update(1, blind)
+    assert math.isnan(sp.velocity_ned[2]) and sp.acceleration_ned == (0.0, 0.0, 0.15)
 
 
 def test_takeoff_target_and_texts():
