@@ -175,6 +175,8 @@ def run_sim(args: argparse.Namespace) -> int:
         vehicle.shutdown()
     stats = vehicle.scheduler.stats
     wall = time.monotonic() - t0
+    if vehicle.params["EMU_DOC_STRICT"]:
+        print(vehicle.commander.doc_strict_summary(), flush=True)
     print(f"fcu-emu {args.command}: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.1f} s "
           f"({stats.ticks} ticks, {stats.overruns} overruns); outputs disarmed", flush=True)
     return 0
