@@ -7,7 +7,8 @@ Rows:
   from a pymavlink sender in another process (sender paced in bursts so the socket buffer
   never overflows; the count of offboard_control_mode publications must equal the number sent:
   lossless).
-* ``encode <STREAM>``: µs per stream message (encoder + pack + write to a null transport).
+* ``encode <STREAM>``: µs per stream message (payload from the bus + frame + queue + one write
+  per message to a null transport).
 * ``idle tick``: µs per receiver + streamer tick, SITL's two links (GCS normal + SITL rates,
   onboard), only vehicle_status published (HEARTBEAT/SYS_STATUS/... still go out).
 * ``loaded tick``: the same with attitude/position/motors published every tick, so every
@@ -25,7 +26,7 @@ import time
 from fcu.bus import Bus
 from fcu.mavlink import MavlinkEndpoint, MavlinkLink, open_link
 from fcu.mavlink.params import PARAMS
-from fcu.mavlink.streams import SITL_GCS_OVERRIDES_HZ
+from fcu.mavlink.streams import SITL_GCS_OVERRIDES_HZ, SPECS
 from fcu.msg import topics
 from fcu.msg.actuators import ActuatorMotors
 from fcu.msg.estimate import VehicleAttitude, VehicleGlobalPosition, VehicleLocalPosition
@@ -112,12 +113,13 @@ def bench_encode(name: str, reps: int, repeats: int) -> float:
     bus.publish(topics.home_position, HomePosition(0, lat=47.0, lon=8.0, alt=490.0, valid_hpos=True,
                                                    valid_alt=True))
     bus.publish(topics.actuator_motors, ActuatorMotors(0, control=(0.5,) * 4 + (float("nan"),) * 8))
-    enc, send = ep.streamer.encoder.encode, link.send
+    enc, send, flush, spec = ep.streamer.encoder.encode, link.send_payload, link.flush, SPECS[name]
     runs = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         for _ in range(reps):
-            send(enc(name, 0))
+            send(spec, enc(name, 0))
+            flush()
         runs.append((time.perf_counter() - t0) / reps * 1e6)
     return statistics.median(runs)
 

@@ -63,6 +63,13 @@ class Transport(Protocol):
         """A descriptor to wait on with select (−1 if none right now)."""
         ...
 
+    # Optional, used when present:
+    #   baud: int | None — a serial line's speed (the link budgets its bytes to it).
+    #   max_write: int | None — the largest write (UDP: one datagram); None = any size.
+    #   poll_fds() -> tuple[int, ...] — descriptors whose readability means read() has work;
+    #     () = call read() on every poll. Without it read() is called every poll.
+    #   static_fds: bool — poll_fds() never changes (asked once).
+
 
 def split_host_port(text: str, what: str, default_host: str = "0.0.0.0") -> tuple[str, int]:
     """``"host:port"`` / ``":port"`` -> (host, port); BadDriverOption if malformed."""

@@ -2,6 +2,8 @@
 
 The transport is the master end; ``peer``/``slave_path`` is a real tty path that pyserial,
 pymavlink's ``mavutil`` or another program can open as if it were a serial port.
+``pty://?baud=57600`` gives it a baud rate: the MAVLink link then budgets its bytes as on a real
+UART of that speed (a pty itself moves bytes as fast as the host does).
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ import os
 import tty
 
 from drivers.mavlink.base import TransportStats, log
-from drivers.url import DriverURL
+from drivers.url import BadDriverOption, DriverURL
 
 
 class PtyTransport:
@@ -18,20 +20,25 @@ class PtyTransport:
     translation) and kept open so the master never sees EIO while the far end reopens."""
 
     is_serial = True
+    max_write = None
+    static_fds = True
 
-    def __init__(self) -> None:
+    def __init__(self, baud: int | None = None) -> None:
+        if baud is not None and baud <= 0:
+            raise BadDriverOption(f"pty: baud must be > 0, not {baud}")
+        self.baud = baud
         self.stats = TransportStats()
         self._master, self._slave = os.openpty()
         tty.setraw(self._slave)
         os.set_blocking(self._master, False)
         self.slave_path = os.ttyname(self._slave)
-        self.description = f"pty {self.slave_path}"
+        self.description = f"pty {self.slave_path}" + (f" @{baud}" if baud else "")
         self._closed = False
 
     @classmethod
     def from_url(cls, url: DriverURL) -> PtyTransport:
-        url.take({})
-        return cls()
+        opts = url.take({"baud": int})
+        return cls(int(opts["baud"]) if "baud" in opts else None)
 
     @property
     def peer(self) -> str | None:
@@ -83,3 +90,6 @@ class PtyTransport:
     def fileno(self) -> int:
         """The master end's descriptor."""
         return self._master
+
+    def poll_fds(self) -> tuple[int, ...]:
+        return () if self._closed else (self._master,)

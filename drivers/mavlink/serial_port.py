@@ -21,6 +21,7 @@ class SerialTransport:
     """
 
     is_serial = True
+    max_write = None
 
     def __init__(self, path: str, baud: int = 921600, flow_control: bool = False) -> None:
         if not path:
@@ -119,3 +120,7 @@ class SerialTransport:
     def fileno(self) -> int:
         """The port's descriptor, −1 while it is closed."""
         return self._port.fileno() if self._port is not None else -1
+
+    def poll_fds(self) -> tuple[int, ...]:
+        """() while the port is closed: ``read()`` must then run every tick (reopening)."""
+        return (self._port.fileno(),) if self._port is not None else ()

@@ -18,6 +18,8 @@ class TcpServerTransport:
     """
 
     is_serial = False
+    baud = None
+    max_write = None
 
     def __init__(self, host: str, port: int) -> None:
         self.stats = TransportStats()
@@ -126,3 +128,12 @@ class TcpServerTransport:
     def fileno(self) -> int:
         """The client's descriptor if one is connected, else the listening socket's."""
         return self._client.fileno() if self._client is not None else self._srv.fileno()
+
+    def poll_fds(self) -> tuple[int, ...]:
+        """The listening socket and the client; () while a send backlog waits (``read()``
+        flushes it, so it must run every tick)."""
+        if self._backlog:
+            return ()
+        if self._client is None:
+            return (self._srv.fileno(),)
+        return (self._srv.fileno(), self._client.fileno())

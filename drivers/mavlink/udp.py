@@ -13,6 +13,8 @@ from drivers.url import DriverURL
 
 _MAX_DATAGRAMS_PER_READ = 256
 _RCVBUF_BYTES = 1 << 20
+MAX_DATAGRAM_BYTES = 1472
+"""Ethernet MTU 1500 − IP and UDP headers: frames batched into one write stay below this."""
 
 
 class UdpTransport:
@@ -25,6 +27,9 @@ class UdpTransport:
     """
 
     is_serial = False
+    baud = None
+    max_write = MAX_DATAGRAM_BYTES
+    static_fds = True
 
     def __init__(self, bind_host: str, bind_port: int, remote: tuple[str, int] | None = None,
                  follow_sender: bool = True) -> None:
@@ -102,6 +107,10 @@ class UdpTransport:
     def fileno(self) -> int:
         """The socket's descriptor (for select/poll in a real-time runner)."""
         return self._sock.fileno()
+
+    def poll_fds(self) -> tuple[int, ...]:
+        """Descriptors whose readability means ``read()`` has something to do."""
+        return (self._sock.fileno(),)
 
 
 class UdpInTransport(UdpTransport):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from urllib.parse import parse_qsl, urlencode
 
 from drivers.mavlink import open_transport
 from fcu.bus import Bus
@@ -19,12 +20,14 @@ SITL_OFFBOARD_URL = "udp://0.0.0.0:14580?remote=127.0.0.1:14540"
 
 @dataclass(frozen=True, slots=True)
 class LinkConfig:
-    """One link to open: transport URL, stream profile ("normal" | "onboard"), rate overrides
-    (stream name -> Hz)."""
+    """One link to open: transport URL, stream profile ("normal" | "onboard" | "radio"), rate
+    overrides (stream name -> Hz), data rate in B/s (None = the link's default, see
+    :class:`fcu.mavlink.link.MavlinkLink`)."""
 
     url: str
     profile: str = "normal"
     rate_overrides_hz: dict[str, float] = field(default_factory=dict)
+    datarate_bps: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,7 +49,7 @@ class EndpointConfig:
         links: list[MavlinkLink] = []
         try:
             for lc in self.links:
-                links.append(open_link(lc.url, lc.profile, lc.rate_overrides_hz))
+                links.append(open_link(lc.url, lc.profile, lc.rate_overrides_hz, lc.datarate_bps))
         except BaseException:
             for link in links:
                 link.close()
@@ -55,13 +58,27 @@ class EndpointConfig:
 
 
 def open_link(url: str, profile: str = "normal",
-              rate_overrides_hz: dict[str, float] | None = None) -> MavlinkLink:
+              rate_overrides_hz: dict[str, float] | None = None,
+              datarate_bps: float | None = None) -> MavlinkLink:
     """A link on the transport ``url`` names (see :mod:`drivers.mavlink`) with PX4's default
-    stream rates for ``profile``. Raises the driver errors of ``open_transport`` or ValueError
-    for an unknown profile (the transport is closed again then)."""
+    stream rates for ``profile``. The URL may carry ``rate=B/s`` (PX4's ``mavlink start -r``,
+    MAV_x_RATE), taken off before the transport sees it, e.g.
+    ``serial:///dev/ttyUSB0?baud=57600&rate=1200``. Raises the driver errors of
+    ``open_transport`` or ValueError for an unknown profile or a bad rate (the transport is
+    closed again then)."""
+    base, _, query_text = url.partition("?")
+    query = parse_qsl(query_text)
+    rates = [v for k, v in query if k == "rate"]
+    if rates:
+        try:
+            datarate_bps = float(rates[-1])
+        except ValueError:
+            raise ValueError(f"{url}: rate must be a number of bytes/s, not {rates[-1]!r}") from None
+        rest = urlencode([(k, v) for k, v in query if k != "rate"])
+        url = f"{base}?{rest}" if rest else base
     transport = open_transport(url)
     try:
-        return MavlinkLink(transport, profile, rate_overrides_hz)
+        return MavlinkLink(transport, profile, rate_overrides_hz, datarate_bps=datarate_bps)
     except BaseException:
         transport.close()
         raise

@@ -12,13 +12,23 @@ Topics read: ``vehicle_status``, ``vehicle_attitude``, ``vehicle_local_position`
 Answered here (COMMAND_ACK on the receiving link): REQUEST_MESSAGE, SET/GET_MESSAGE_INTERVAL,
 REQUEST_AUTOPILOT_CAPABILITIES, REQUEST_PROTOCOL_VERSION, GET_HOME_POSITION,
 REQUEST_FLIGHT_INFORMATION, REQUEST_STORAGE_INFORMATION, INJECT_FAILURE (DENIED); the parameter
-protocol; TIMESYNC requests. Malformed input is counted per link and never raises.
+protocol; TIMESYNC requests (tc1 = 0: answered with tc1 = our time in ns, ts1 echoed);
+PING requests (target 0/0: echoed back to the sender). Malformed input is counted per link and
+never raises.
+
+Other modules (e.g. the mission protocol) plug in with :meth:`MavlinkReceiver.add_handler`:
+the handler gets ``(link, msg, now_us)`` and answers on that link with ``link.send(msg)`` (a
+pymavlink message packed with the link's codec, so sysid/compid/seq are ours) or
+``link.send_payload(spec, payload)``; what it queues is written at the end of this update.
+A module sending later (in its own update) may queue on a link the same way: the streamer's
+flush at the end of the tick writes it.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import select
 from collections.abc import Callable, Sequence
 
 from pymavlink.dialects.v20 import common as mavlink2
@@ -34,7 +44,8 @@ from fcu.mavlink.setpoints import (
     decode_global_int,
     decode_local_ned,
 )
-from fcu.mavlink.streams import STREAMS_BY_ID, StreamEncoder
+from fcu.mavlink.streams import SPECS, STREAMS_BY_ID, StreamEncoder
+from fcu.mavlink.wire import spec
 from fcu.msg import topics
 from fcu.msg.commands import MavlinkLog, Severity, VehicleCmdResult, VehicleCommand
 from fcu.msg.offboard import (
@@ -44,6 +55,7 @@ from fcu.msg.offboard import (
     VehicleRatesSetpoint,
 )
 from fcu.msg.status import NavState
+from fcu.msg.telemetry import HEARTBEAT_TIMEOUT_US
 from fcu.params import Parameters, ParamType, UnknownParameter
 from fcu.rc.mavlink_input import MavlinkManualControl
 
@@ -82,6 +94,12 @@ _IDENTITY = (1.0, 0.0, 0.0, 0.0)
 
 Handler = Callable[[MavlinkLink, mavlink2.MAVLink_message, int], None]
 
+_COMMAND_ACK = spec("COMMAND_ACK")
+_TIMESYNC = spec("TIMESYNC")
+_PING = spec("PING")
+_MESSAGE_INTERVAL = spec("MESSAGE_INTERVAL")
+MAV_TYPE_ONBOARD_CONTROLLER = 18
+
 
 def _nan0(x: float) -> float:
     return 0.0 if x != x else x
@@ -104,7 +122,7 @@ class MavlinkReceiver:
         self.bus = bus
         self.params = params
         self.links = list(links)
-        self.encoder = StreamEncoder(bus, params, M.MAVLink(None))
+        self.encoder = StreamEncoder(bus, params)
         self._param_gen = -1
         self.sysid = 1
         self.compid = 1
@@ -124,6 +142,7 @@ class MavlinkReceiver:
             "PARAM_REQUEST_READ": self._on_param_request_read,
             "PARAM_SET": self._on_param_set,
             "TIMESYNC": self._on_timesync,
+            "PING": self._on_ping,
             "MANUAL_CONTROL": self._on_manual_control,
             "RC_CHANNELS_OVERRIDE": self._on_rc_channels_override,
         }
@@ -136,6 +155,15 @@ class MavlinkReceiver:
         }
         for command in LEGACY_REQUESTS:
             self._local_commands[command] = self._cmd_legacy_request
+        self._poll_fds = [getattr(link.transport, "poll_fds", None) for link in self.links]
+        self._fds: list[tuple[int, ...]] = [f() if f is not None else () for f in self._poll_fds]
+        self._dynamic = [i for i, link in enumerate(self.links) if self._poll_fds[i] is not None
+                         and not getattr(link.transport, "static_fds", False)]
+        """Links whose descriptors may change (TCP clients, serial reopen): re-read each update."""
+        self._fd_link: dict[int, int] = {}
+        self._always: list[int] = []
+        self._poller = select.poll()
+        self._rebuild_poller()
         self._refresh_params()
 
     def add_handler(self, msg_type: str, handler: Handler) -> None:
@@ -161,11 +189,52 @@ class MavlinkReceiver:
             conv.system_id = self.sysid
 
     def update(self, now_us: int) -> None:
-        self._refresh_params()
-        for link in self.links:
-            data = link.transport.read()
-            if data:
-                self.feed(link, data, now_us)
+        """Read every link that has input (one ``poll`` over all descriptors; transports
+        without descriptors are read every time), handle it, write the answers."""
+        if self.params.generation != self._param_gen:
+            self._refresh_params()
+        if self._dynamic:
+            fds = self._fds
+            changed = False
+            for i in self._dynamic:
+                cur = self._poll_fds[i]()
+                if cur != fds[i]:
+                    fds[i] = cur
+                    changed = True
+            if changed:
+                self._rebuild_poller()
+        for i in self._always:
+            self._read(self.links[i], now_us)
+        if self._fd_link:
+            ready = self._poller.poll(0)
+            if ready:
+                fd_link = self._fd_link
+                done = -1
+                for fd, _ in ready:
+                    i = fd_link.get(fd, -1)
+                    if i >= 0 and i != done:
+                        done = i
+                        self._read(self.links[i], now_us)
+
+    def _read(self, link: MavlinkLink, now_us: int) -> None:
+        data = link.transport.read()
+        if data:
+            link.tx_room(now_us)
+            self.feed(link, data, now_us)
+            link.flush()
+
+    def _rebuild_poller(self) -> None:
+        poller = select.poll()
+        self._fd_link = {}
+        self._always = []
+        for i, cur in enumerate(self._fds):
+            if not cur:
+                self._always.append(i)
+            for fd in cur:
+                if fd >= 0:
+                    poller.register(fd, select.POLLIN)
+                    self._fd_link[fd] = i
+        self._poller = poller
 
     def feed(self, link: MavlinkLink, data: bytes, now_us: int) -> None:
         """Parse ``data`` as received on ``link`` and handle every complete message."""
@@ -226,7 +295,8 @@ class MavlinkReceiver:
 
     def _ack(self, link: MavlinkLink, command: int, result: int, target_system: int,
              target_component: int) -> None:
-        link.send(link.mav.command_ack_encode(command, result, 0, 0, target_system, target_component))
+        link.send_payload(_COMMAND_ACK, _COMMAND_ACK.pack(command & 0xFFFF, int(result) & 0xFF, 0, 0,
+                                                          target_system & 0xFF, target_component & 0xFF))
 
     def _text(self, now_us: int, text: str, severity: int = Severity.CRITICAL) -> None:
         self.bus.publish(topics.mavlink_log, MavlinkLog(now_us, text, severity))
@@ -244,15 +314,30 @@ class MavlinkReceiver:
     def _on_heartbeat(self, link: MavlinkLink, msg: mavlink2.MAVLink_message, now_us: int) -> None:
         if msg.get_srcSystem() == self.sysid and msg.get_srcComponent() == self.compid:
             return
+        if link.last_heartbeat_us is None or now_us - link.last_heartbeat_us >= HEARTBEAT_TIMEOUT_US:
+            link.telemetry_due = True
         link.last_heartbeat_us = now_us
         link.peer_system = msg.get_srcSystem()
         link.peer_component = msg.get_srcComponent()
+        link.peer_type = msg.type
         if msg.type == M.MAV_TYPE_GCS:
+            if link.gcs_heartbeat_us is None or now_us - link.gcs_heartbeat_us >= HEARTBEAT_TIMEOUT_US:
+                link.telemetry_due = True
             link.gcs_heartbeat_us = now_us
+        elif msg.type == MAV_TYPE_ONBOARD_CONTROLLER:
+            link.onboard_heartbeat_us = now_us
 
     def _on_timesync(self, link: MavlinkLink, msg: mavlink2.MAVLink_message, now_us: int) -> None:
+        """A request (tc1 = 0) gets tc1 = our time (ns), ts1 echoed; a reply is not used."""
         if msg.tc1 == 0:
-            link.send(link.mav.timesync_encode(now_us * 1000, msg.ts1))
+            link.send_payload(_TIMESYNC, _TIMESYNC.pack(now_us * 1000, msg.ts1))
+
+    def _on_ping(self, link: MavlinkLink, msg: mavlink2.MAVLink_message, now_us: int) -> None:
+        """A PING request (target 0/0) is answered with the same time_usec and seq, addressed
+        to its sender; a PING addressed to us is a reply to a request we never send."""
+        if msg.target_system == 0 and msg.target_component == 0:
+            link.send_payload(_PING, _PING.pack(msg.time_usec, msg.seq, msg.get_srcSystem(),
+                                                msg.get_srcComponent()))
 
     def _command_accepted_target(self, command: int, ts: int, tc: int) -> bool:
         if command in (CMD_REQUEST_AUTOPILOT_CAPABILITIES, CMD_REQUEST_PROTOCOL_VERSION):
@@ -333,22 +418,23 @@ class MavlinkReceiver:
         """Send message ``msg_id`` once on ``link``: ACCEPTED if sent, DENIED otherwise."""
         enc = self.encoder
         if msg_id == MSG_ID_PROTOCOL_VERSION:
-            link.send_frame(enc.protocol_version_frame(link.mav))
-            return VehicleCmdResult.ACCEPTED
-        if msg_id == MSG_ID_AUTOPILOT_VERSION:
-            msg = enc.autopilot_version(self.sysid)
+            name, payload = "PROTOCOL_VERSION", enc.protocol_version()
+        elif msg_id == MSG_ID_AUTOPILOT_VERSION:
+            name, payload = "AUTOPILOT_VERSION", enc.autopilot_version(self.sysid)
         elif msg_id == MSG_ID_FLIGHT_INFORMATION:
-            msg = enc.flight_information(now_us)
+            name, payload = "FLIGHT_INFORMATION", enc.flight_information(now_us)
         elif msg_id == MSG_ID_STORAGE_INFORMATION:
-            msg = enc.storage_information(now_us)
+            name, payload = "STORAGE_INFORMATION", enc.storage_information(now_us)
         elif msg_id == MSG_ID_HEARTBEAT:
-            msg = enc.heartbeat(now_us)
+            name, payload = "HEARTBEAT", enc.heartbeat(now_us)
         else:
             stream = STREAMS_BY_ID.get(msg_id)
-            msg = enc.encode(stream.name, now_us) if stream is not None else None
-        if msg is None:
+            if stream is None:
+                return VehicleCmdResult.DENIED
+            name, payload = stream.name, enc.encode(stream.name, now_us)
+        if payload is None:
             return VehicleCmdResult.DENIED
-        link.send(msg)
+        link.send_payload(SPECS[name], payload)
         return VehicleCmdResult.ACCEPTED
 
     def _cmd_legacy_request(self, link: MavlinkLink, cmd: VehicleCommand, now_us: int) -> int:
@@ -384,7 +470,7 @@ class MavlinkReceiver:
         else:
             stream = STREAMS_BY_ID.get(msg_id)
             interval = link.stream_interval_us(stream.name) if stream is not None else 0
-        link.send(link.mav.message_interval_encode(max(msg_id, 0) & 0xFFFF, interval))
+        link.send_payload(_MESSAGE_INTERVAL, _MESSAGE_INTERVAL.pack(interval, max(msg_id, 0) & 0xFFFF))
         return VehicleCmdResult.ACCEPTED
 
     def _cmd_inject_failure(self, link: MavlinkLink, cmd: VehicleCommand, now_us: int) -> int | None:

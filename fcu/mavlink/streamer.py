@@ -1,7 +1,11 @@
 """``mavlink_tx``: sends every link's streams at their rates, plus the event-driven traffic.
 
 Per link and tick: AUTOPILOT_VERSION once at start on serial links, HEARTBEAT (fixed 1 Hz),
-the due streams (:mod:`fcu.mavlink.streams`), the paced PARAM_VALUE list transfer.
+the due streams (:mod:`fcu.mavlink.streams`; rates scaled by the link's rate multiplier,
+a stream whose topic did not update since it was last sent is skipped, a payload is built once
+per tick and shared by every link that sends it), the paced PARAM_VALUE list transfer; then one
+write per link. ``telemetry_status`` is published per link once a second and when a remote
+appears.
 On every link: STATUSTEXT for each ``mavlink_log``, COMMAND_ACK for each
 ``vehicle_command_ack`` (target = the command's sender), PARAM_VALUE for parameters changed
 since the last tick (``Parameters.take_changed``), except on the link whose PARAM_SET already
@@ -13,14 +17,14 @@ from __future__ import annotations
 import logging
 from collections.abc import Sequence
 
-from pymavlink.dialects.v20 import common as mavlink2
-
 from fcu.bus import Bus
 from fcu.mavlink import param_protocol as pp
 from fcu.mavlink.link import MavlinkLink
 from fcu.mavlink.receiver import send_param
-from fcu.mavlink.streams import UNLIMITED, StreamEncoder
+from fcu.mavlink.streams import SPECS, StreamEncoder
+from fcu.mavlink.wire import CHECKSUM_LEN, HEADER_LEN, spec
 from fcu.msg import topics
+from fcu.msg.telemetry import HEARTBEAT_TIMEOUT_US, LINK_TYPE_GENERIC, LINK_TYPE_WIRE, TelemetryStatus
 from fcu.params import Parameters
 
 log = logging.getLogger("fcu.mavlink")
@@ -30,10 +34,20 @@ PARAMS_PER_10MS_FAST = 20
 PARAMS_PER_10MS_SERIAL = 3
 VEHICLE_CMD_PX4_INTERNAL_START = 65000
 STATUSTEXT_LEN = 50
+PARAM_VALUE_FRAME_BYTES = HEADER_LEN + CHECKSUM_LEN + 25
+_HEARTBEAT = SPECS["HEARTBEAT"]
+_AUTOPILOT_VERSION = SPECS["AUTOPILOT_VERSION"]
+_STATUSTEXT = spec("STATUSTEXT")
+_COMMAND_ACK = spec("COMMAND_ACK")
+_SIZE_EMA = 0.1
+_I32 = 2**31
 
 
 class MavlinkStreamer:
-    """Module ``mavlink_tx`` (400 Hz). Args as :class:`fcu.mavlink.receiver.MavlinkReceiver`."""
+    """Module ``mavlink_tx`` (400 Hz). Args as :class:`fcu.mavlink.receiver.MavlinkReceiver`.
+
+    Publishes ``telemetry_status`` (one message per link, see :class:`fcu.msg.telemetry.TelemetryStatus`).
+    """
 
     name = "mavlink_tx"
     rate_hz = 400.0
@@ -42,11 +56,16 @@ class MavlinkStreamer:
         self.bus = bus
         self.params = params
         self.links = list(links)
-        self.encoder = StreamEncoder(bus, params, mavlink2.MAVLink(None))
+        self.encoder = StreamEncoder(bus, params)
         self._log_sub = bus.subscribe(topics.mavlink_log)
         self._ack_sub = bus.subscribe(topics.vehicle_command_ack)
         self._param_gen = -1
         self._statustext_id = 0
+        self._cache: dict[str, tuple[int, bytes | None]] = {}
+        self._failed: set[str] = set()
+        self.encode_errors = 0
+        """Stream payloads that raised (bad topic values); the stream is skipped that time."""
+        self._encode = self.encoder._methods
 
     def _refresh_params(self) -> None:
         p = self.params
@@ -59,8 +78,17 @@ class MavlinkStreamer:
             link.mav.srcComponent = compid
 
     def update(self, now_us: int) -> None:
-        self._refresh_params()
         links = self.links
+        if not (self._log_sub.updated() or self._ack_sub.updated() or self.params.changed):
+            for link in links:
+                if (link._out or link.telemetry_due or now_us >= link.next_due_us
+                        or now_us >= link.heartbeat_next_us or link.params.index is not None):
+                    break
+            else:
+                return
+        self._refresh_params()
+        for link in links:
+            link.tx_room(now_us)
         if self._log_sub.updated():
             while (entry := self._log_sub.update()) is not None:
                 for link in links:
@@ -69,10 +97,12 @@ class MavlinkStreamer:
             while (ack := self._ack_sub.update()) is not None:
                 if ack.command >= VEHICLE_CMD_PX4_INTERNAL_START:
                     continue
+                param2 = max(-_I32, min(_I32 - 1, int(ack.result_param2)))
+                payload = _COMMAND_ACK.pack(ack.command & 0xFFFF, int(ack.result) & 0xFF,
+                                            int(ack.result_param1) & 0xFF, param2,
+                                            ack.target_system & 0xFF, ack.target_component & 0xFF)
                 for link in links:
-                    link.send(link.mav.command_ack_encode(
-                        ack.command, int(ack.result), int(ack.result_param1) & 0xFF, int(ack.result_param2),
-                        ack.target_system & 0xFF, ack.target_component & 0xFF))
+                    link.send_payload(_COMMAND_ACK, payload)
         if self.params.changed:
             for name in self.params.take_changed():
                 for link in links:
@@ -80,78 +110,134 @@ class MavlinkStreamer:
                         link.param_echoed.discard(name)
                     else:
                         send_param(link, self.params, name)
-        for link in links:
+        for index, link in enumerate(links):
             if not link.version_sent:
                 link.version_sent = True
-                link.send(self.encoder.autopilot_version(link.mav.srcSystem))
+                link.send_payload(_AUTOPILOT_VERSION, self.encoder.autopilot_version(link.mav.srcSystem))
             if now_us >= link.heartbeat_next_us:
                 nxt = link.heartbeat_next_us + HEARTBEAT_INTERVAL_US
                 link.heartbeat_next_us = nxt if nxt > now_us else now_us + HEARTBEAT_INTERVAL_US
-                self._send(link, "HEARTBEAT", now_us)
+                heartbeat = self._payload("HEARTBEAT", now_us)
+                if heartbeat is not None:
+                    link.send_payload(_HEARTBEAT, heartbeat)
+                link.update_rate_mult()
+                link.telemetry_due = True
+            if link.telemetry_due:
+                link.telemetry_due = False
+                self._publish_telemetry(index, link, now_us)
             if now_us >= link.next_due_us:
                 self._streams(link, now_us)
             if link.params.index is not None:
                 self._param_transfer(link, now_us)
+            link.flush()
 
-    def _send(self, link: MavlinkLink, name: str, now_us: int) -> bool:
+    def _payload(self, name: str, now_us: int) -> bytes | None:
+        """The stream's payload at ``now_us``, built once per tick for every link."""
+        hit = self._cache.get(name)
+        if hit is not None and hit[0] == now_us:
+            return hit[1]
         try:
-            msg = self.encoder.encode(name, now_us)
-            if msg is None:
-                return False
-            link.send(msg)
+            payload = self._encode[name](now_us)
         except Exception:
-            link.stats.tx_encode_errors += 1
-            log.exception("%s: encoding %s", link.name, name)
-            return False
-        return True
+            self.encode_errors += 1
+            if name not in self._failed:
+                self._failed.add(name)
+                log.exception("encoding %s (further errors of this stream are only counted)", name)
+            payload = None
+        self._cache[name] = (now_us, payload)
+        return payload
 
     def _streams(self, link: MavlinkLink, now_us: int) -> None:
-        bus = self.bus
+        generation = self.bus.generation
+        cache = self._cache
+        mav = link.mav
+        direct = link.line_rate_bps is None
+        out = link._out
+        sent = 0
         next_due = now_us + HEARTBEAT_INTERVAL_US
-        for slot in link.slots.values():
-            rate = slot.rate_hz
-            if rate == 0.0:
-                continue
-            if rate == UNLIMITED:
-                gen = bus.generation(slot.stream.on_update) if slot.stream.on_update is not None else -2
-                if gen != slot.last_generation and self._send(link, slot.stream.name, now_us):
-                    slot.last_generation = gen
+        for slot in link.active_slots:
+            interval = slot.interval_us
+            if interval:
+                nd = slot.next_due_us
+                if now_us < nd:
+                    if nd < next_due:
+                        next_due = nd
+                    continue
+                nd += interval
+                if nd <= now_us:
+                    nd = now_us + interval
+                slot.next_due_us = nd
+                if nd < next_due:
+                    next_due = nd
+            else:
                 next_due = now_us
+            stream = slot.stream
+            topic = stream.on_update
+            if topic is not None:
+                gen = generation(topic)
+                if gen == slot.last_generation:
+                    continue
+            hit = cache.get(stream.name)
+            payload = hit[1] if hit is not None and hit[0] == now_us else self._payload(stream.name, now_us)
+            if payload is None:
+                slot.size_avg = 0.0
                 continue
-            if now_us >= slot.next_due_us:
-                topic = slot.stream.on_update
-                if topic is None:
-                    self._send(link, slot.stream.name, now_us)
-                else:
-                    gen = bus.generation(topic)
-                    if gen != slot.last_generation and self._send(link, slot.stream.name, now_us):
-                        slot.last_generation = gen
-                nd = slot.next_due_us + slot.interval_us
-                slot.next_due_us = nd if nd > now_us else now_us + slot.interval_us
-            if slot.next_due_us < next_due:
-                next_due = slot.next_due_us
+            if topic is not None:
+                slot.last_generation = gen
+            frame = stream.spec.frame(mav, payload)
+            if direct:
+                out.append(frame)
+                sent += 1
+                n = len(frame)
+            else:
+                n = link.send_frame(frame)
+            if n:
+                avg = slot.size_avg
+                slot.size_avg = n if avg == 0.0 else avg + _SIZE_EMA * (n - avg)
+        link.stats.tx_messages += sent
         link.next_due_us = next_due
 
+    def _publish_telemetry(self, index: int, link: MavlinkLink, now_us: int) -> None:
+        gcs = link.gcs_heartbeat_us
+        onboard = link.onboard_heartbeat_us
+        st = link.stats
+        self.bus.publish(topics.telemetry_status, TelemetryStatus(
+            now_us, index, link.name, LINK_TYPE_WIRE if link.transport.is_serial else LINK_TYPE_GENERIC,
+            link.profile, float(link.datarate_bps or 0.0), link.rate_mult, st.tx_messages,
+            st.rx_messages, st.rx_bad_crc + st.rx_garbage + st.rx_parser_errors, st.tx_overruns,
+            gcs is not None and now_us - gcs < HEARTBEAT_TIMEOUT_US,
+            onboard is not None and now_us - onboard < HEARTBEAT_TIMEOUT_US,
+            gcs or 0, link.last_heartbeat_us or 0, link.peer_system or 0, link.peer_component or 0,
+            -1 if link.peer_type is None else link.peer_type))
+
     def _send_statustext(self, link: MavlinkLink, severity: int, text: str) -> None:
+        """STATUSTEXT: up to 50 bytes in one message (id 0); a longer text in 50-byte chunks
+        sharing one id (1..65535) with chunk_seq 0, 1, ...; a text of an exact multiple of 50
+        bytes ends with an empty chunk, so the last chunk always carries a NUL (MAVLink's rule
+        for where a chunked text ends)."""
         data = text.encode("utf-8", "replace")
+        sev = int(severity) & 0xFF
         if len(data) <= STATUSTEXT_LEN:
-            link.send(link.mav.statustext_encode(int(severity), data, 0, 0))
+            link.send_payload(_STATUSTEXT, _STATUSTEXT.pack(sev, data, 0, 0))
             return
         self._statustext_id = self._statustext_id % 65535 + 1
         chunks = [data[i:i + STATUSTEXT_LEN] for i in range(0, len(data), STATUSTEXT_LEN)]
+        if len(chunks[-1]) == STATUSTEXT_LEN:
+            chunks.append(b"")
         for seq, chunk in enumerate(chunks):
-            link.send(link.mav.statustext_encode(int(severity), chunk, self._statustext_id, seq))
+            link.send_payload(_STATUSTEXT, _STATUSTEXT.pack(sev, chunk, self._statustext_id, seq & 0xFF))
 
     def _param_transfer(self, link: MavlinkLink, now_us: int) -> None:
         """PX4's list transfer: the hash first (index −1), then every parameter in index order,
-        at most 20 per 10 ms (3 on serial links)."""
+        at most 20 per 10 ms (3 on serial links), and on a rate-limited serial link only while
+        the TX buffer has room (PX4 checks the UART's free buffer the same way)."""
         t = link.params
         per_10ms = PARAMS_PER_10MS_SERIAL if link.transport.is_serial else PARAMS_PER_10MS_FAST
         t.credit = min(float(per_10ms), t.credit + (now_us - t.last_us) * per_10ms / 10_000.0)
         t.last_us = now_us
         params = self.params
         count = len(params)
-        while t.credit >= 1.0 and t.index is not None:
+        while t.credit >= 1.0 and t.index is not None and link.tx_room(now_us) >= PARAM_VALUE_FRAME_BYTES:
             t.credit -= 1.0
             if t.index < 0:
                 link.send_frame(pp.pack_param_value(link.mav, pp.HASH_PARAM_ID, pp.hash_raw(params),

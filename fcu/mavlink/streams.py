@@ -1,21 +1,23 @@
-"""MAVLink stream encoders: the latest bus topics -> one pymavlink message (PX4 ``streams/*.hpp``).
+"""MAVLink stream encoders: the latest bus topics -> one message payload (PX4 ``streams/*.hpp``).
 
-:class:`StreamEncoder` builds each stream's message from ``Bus.latest`` values; it returns None
-while the stream's data is missing (PX4 skips a stream until its topic has been published).
-Rates per profile are in :data:`PROFILE_RATES_HZ`.
+:class:`StreamEncoder` builds each stream's payload from ``Bus.latest`` values, packed straight
+into wire order with precompiled structs (:mod:`fcu.mavlink.wire`; byte-identical to pymavlink,
+tested); it returns None while the stream's data is missing (PX4 skips a stream until its topic
+has been published). :data:`SPECS` names the message of each stream; rates per profile are in
+:data:`PROFILE_RATES_HZ`.
 """
 
 from __future__ import annotations
 
 import math
-import struct
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from pymavlink.dialects.v20 import common as mavlink2
 
 from fcu.bus import Bus, Topic
 from fcu.mavlink.modes import AUTO_NAV_STATES, custom_mode_of
+from fcu.mavlink.wire import PROTOCOL_VERSION, MessageSpec, spec
 from fcu.msg import topics
 from fcu.msg.status import ArmingState, NavState
 from fcu.params import Parameters
@@ -41,24 +43,33 @@ PROFILE_RATES_HZ: dict[str, dict[str, float]] = {
         "ATTITUDE_TARGET": 2.0, "LOCAL_POSITION_NED": 1.0, "GLOBAL_POSITION_INT": 5.0,
         "GPS_RAW_INT": 1.0, "GPS_GLOBAL_ORIGIN": 0.1, "BATTERY_STATUS": 0.5, "VFR_HUD": 4.0,
         "ALTITUDE": 1.0, "POSITION_TARGET_LOCAL_NED": 1.5, "SERVO_OUTPUT_RAW": 1.0,
+        "RC_CHANNELS": 5.0,
     },
     "onboard": {
         "SYS_STATUS": 5.0, "EXTENDED_SYS_STATE": 5.0, "HOME_POSITION": 0.5, "ATTITUDE": 100.0,
         "ATTITUDE_QUATERNION": 50.0, "ATTITUDE_TARGET": 10.0, "LOCAL_POSITION_NED": 30.0,
         "GLOBAL_POSITION_INT": 50.0, "GPS_RAW_INT": GPS_RATE_HZ, "GPS_GLOBAL_ORIGIN": 1.0,
         "BATTERY_STATUS": 0.5, "VFR_HUD": 10.0, "ALTITUDE": 10.0, "POSITION_TARGET_LOCAL_NED": 10.0,
-        "SERVO_OUTPUT_RAW": 10.0, "TIMESYNC": 10.0, "SYSTEM_TIME": 1.0,
+        "SERVO_OUTPUT_RAW": 10.0, "TIMESYNC": 10.0, "SYSTEM_TIME": 1.0, "RC_CHANNELS": 20.0,
     },
 }
 """PX4's default stream rates (``mavlink_main.cpp`` configure_streams_to_default), Hz.
-HEARTBEAT (1 Hz fixed) is not listed: it is not a configurable stream."""
+HEARTBEAT (1 Hz fixed) is not listed: it is not a configurable stream. ``"radio"`` is PX4's
+NORMAL mode on a telemetry radio: the same streams, with the link's data rate defaulting to
+PX4 TELEM1's MAV_0_RATE (1200 B/s) so :mod:`fcu.mavlink.link` scales them down."""
+
+PROFILE_RATES_HZ["radio"] = dict(PROFILE_RATES_HZ["normal"])
+
+PROFILE_DATARATE_BPS: dict[str, int] = {"radio": 1200}
+"""Default data rate (B/s) per profile; other profiles: half the baud rate on serial links
+(PX4's rate 0 = baud / 20), unlimited on network links."""
 
 SITL_GCS_OVERRIDES_HZ: dict[str, float] = {
     "LOCAL_POSITION_NED": 50.0, "GLOBAL_POSITION_INT": 50.0, "ATTITUDE": 50.0,
     "ATTITUDE_QUATERNION": 50.0, "ATTITUDE_TARGET": 50.0, "POSITION_TARGET_LOCAL_NED": 50.0,
     "SERVO_OUTPUT_RAW": 50.0, "RC_CHANNELS": 20.0,
 }
-"""PX4 SITL's ``px4-rc.mavlink`` raises these on the GCS link (RC_CHANNELS is not emulated)."""
+"""PX4 SITL's ``px4-rc.mavlink`` raises these on the GCS link."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,6 +81,11 @@ class StreamDef:
     msg_id: int
     encoder: str
     on_update: Topic | None = None
+    spec: MessageSpec = field(init=False, repr=False, compare=False)
+    """The message this stream is framed as."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "spec", spec(self.name))
 
 
 STREAMS: dict[str, StreamDef] = {s.name: s for s in (
@@ -94,6 +110,7 @@ STREAMS: dict[str, StreamDef] = {s.name: s for s in (
               "position_target_local_ned", topics.vehicle_local_position_setpoint),
     StreamDef("SERVO_OUTPUT_RAW", M.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, "servo_output_raw",
               topics.actuator_motors),
+    StreamDef("RC_CHANNELS", M.MAVLINK_MSG_ID_RC_CHANNELS, "rc_channels", topics.rc_channels),
     StreamDef("TIMESYNC", M.MAVLINK_MSG_ID_TIMESYNC, "timesync"),
     StreamDef("SYSTEM_TIME", M.MAVLINK_MSG_ID_SYSTEM_TIME, "system_time"),
 )}
@@ -106,45 +123,69 @@ _INT32_MAX = 2**31 - 1
 
 def _i(value: float, lo: int, hi: int, bad: int = 0) -> int:
     """Round and clamp to an integer field; NaN/inf -> ``bad``."""
-    if value != value or value in (math.inf, -math.inf):
+    if value - value != 0.0:
         return bad
-    v = int(round(value))
+    v = round(value)
     return lo if v < lo else hi if v > hi else v
 
 
-def _euler(q: tuple[float, float, float, float]) -> tuple[float, float, float]:
-    w, x, y, z = q
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    s = 2.0 * (w * y - z * x)
-    pitch = math.asin(-1.0 if s < -1.0 else 1.0 if s > 1.0 else s)
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return roll, pitch, yaw
+_HEARTBEAT = spec("HEARTBEAT")
+_SYS_STATUS = spec("SYS_STATUS")
+_EXTENDED_SYS_STATE = spec("EXTENDED_SYS_STATE")
+_HOME_POSITION = spec("HOME_POSITION")
+_ATTITUDE = spec("ATTITUDE")
+_ATTITUDE_QUATERNION = spec("ATTITUDE_QUATERNION")
+_ATTITUDE_TARGET = spec("ATTITUDE_TARGET")
+_LOCAL_POSITION_NED = spec("LOCAL_POSITION_NED")
+_GLOBAL_POSITION_INT = spec("GLOBAL_POSITION_INT")
+_GPS_RAW_INT = spec("GPS_RAW_INT")
+_GPS_GLOBAL_ORIGIN = spec("GPS_GLOBAL_ORIGIN")
+_BATTERY_STATUS = spec("BATTERY_STATUS")
+_VFR_HUD = spec("VFR_HUD")
+_ALTITUDE = spec("ALTITUDE")
+_POSITION_TARGET_LOCAL_NED = spec("POSITION_TARGET_LOCAL_NED")
+_SERVO_OUTPUT_RAW = spec("SERVO_OUTPUT_RAW")
+_RC_CHANNELS = spec("RC_CHANNELS")
+_TIMESYNC = spec("TIMESYNC")
+_SYSTEM_TIME = spec("SYSTEM_TIME")
+_AUTOPILOT_VERSION = spec("AUTOPILOT_VERSION")
+_FLIGHT_INFORMATION = spec("FLIGHT_INFORMATION")
+_STORAGE_INFORMATION = spec("STORAGE_INFORMATION")
 
+SPECS: dict[str, MessageSpec] = {
+    **{name: s.spec for name, s in STREAMS.items()}, "HEARTBEAT": _HEARTBEAT,
+    "AUTOPILOT_VERSION": _AUTOPILOT_VERSION, "PROTOCOL_VERSION": PROTOCOL_VERSION,
+    "FLIGHT_INFORMATION": _FLIGHT_INFORMATION, "STORAGE_INFORMATION": _STORAGE_INFORMATION,
+}
+"""Stream / on-request name -> the message it is framed as."""
 
-def pack_raw(mav: mavlink2.MAVLink, msg_id: int, name: str, crc_extra: int, payload: bytes) -> bytes:
-    """A frame for a message pymavlink's dialect lacks (e.g. PROTOCOL_VERSION); advances seq."""
-    msg = mavlink2.MAVLink_message(msg_id, name)
-    buf = msg._pack(mav, crc_extra, payload)
-    mav.seq = (mav.seq + 1) & 0xFF
-    return buf
+_PRESENT = (SENSOR_GYRO | SENSOR_ACCEL | SENSOR_MAG | SENSOR_BARO | SENSOR_GPS | SENSOR_AHRS
+            | SENSOR_ANGULAR_RATE_CONTROL | SENSOR_ATTITUDE_STABILIZATION | SENSOR_YAW_POSITION
+            | SENSOR_Z_ALTITUDE_CONTROL | SENSOR_XY_POSITION_CONTROL | SENSOR_MOTOR_OUTPUTS
+            | SENSOR_BATTERY | SENSOR_PREARM_CHECK)
+_HEALTH_ALWAYS = (SENSOR_ANGULAR_RATE_CONTROL | SENSOR_ATTITUDE_STABILIZATION | SENSOR_YAW_POSITION
+                  | SENSOR_Z_ALTITUDE_CONTROL | SENSOR_XY_POSITION_CONTROL | SENSOR_MOTOR_OUTPUTS)
+_ZERO3 = (0.0, 0.0, 0.0)
+_atan2 = math.atan2
+_asin = math.asin
 
 
 class StreamEncoder:
-    """Builds stream messages from the bus (latest values) and parameters.
+    """Builds stream payloads (wire-order, truncated; see :mod:`fcu.mavlink.wire`) from the bus
+    (latest values) and parameters. Every method returns ``bytes`` or None (no data yet);
+    :data:`SPECS` gives the message each stream name is framed as.
 
     Args:
         bus: where the topics are read.
         params: MAV_TYPE is read from here (cached per parameter generation).
-        codec: any pymavlink ``MAVLink`` object (only its ``*_encode`` builders are used).
     """
 
-    def __init__(self, bus: Bus, params: Parameters, codec: mavlink2.MAVLink) -> None:
+    def __init__(self, bus: Bus, params: Parameters, codec: object = None) -> None:
         self.bus = bus
         self.params = params
-        self.codec = codec
         self._param_gen = -1
         self.mav_type = 2
-        self._methods: dict[str, Callable[[int], mavlink2.MAVLink_message | None]] = {
+        self._methods: dict[str, Callable[[int], bytes | None]] = {
             s.name: getattr(self, s.encoder) for s in STREAMS.values()}
         self._methods["HEARTBEAT"] = self.heartbeat
 
@@ -153,8 +194,8 @@ class StreamEncoder:
             self._param_gen = self.params.generation
             self.mav_type = int(self.params["MAV_TYPE"]) if "MAV_TYPE" in self.params else 2
 
-    def encode(self, name: str, now_us: int) -> mavlink2.MAVLink_message | None:
-        """The message of stream ``name`` (``"HEARTBEAT"`` too), None if no data / no stream."""
+    def encode(self, name: str, now_us: int) -> bytes | None:
+        """The payload of stream ``name`` (``"HEARTBEAT"`` too), None if no data / no stream."""
         fn = self._methods.get(name)
         return None if fn is None else fn(now_us)
 
@@ -163,15 +204,14 @@ class StreamEncoder:
 
     # --- streams -------------------------------------------------------------------------
 
-    def heartbeat(self, now_us: int) -> mavlink2.MAVLink_message:
+    def heartbeat(self, now_us: int) -> bytes:
         """type MAV_TYPE, autopilot PX4, base_mode/custom_mode/system_status from the
         commander's vehicle_status and vehicle_control_mode (UNINIT before they exist)."""
         self._refresh()
         st = self.bus.latest(topics.vehicle_status)
         base_mode = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
         if st is None:
-            return self.codec.heartbeat_encode(self.mav_type, MAV_AUTOPILOT_PX4, base_mode, 0,
-                                               M.MAV_STATE_UNINIT, 3)
+            return _HEARTBEAT.pack(0, self.mav_type, MAV_AUTOPILOT_PX4, base_mode, M.MAV_STATE_UNINIT, 3)
         nav = st.nav_state
         armed = st.arming_state == ArmingState.ARMED
         if armed:
@@ -193,20 +233,14 @@ class StreamEncoder:
             status = M.MAV_STATE_CRITICAL if st.failsafe else M.MAV_STATE_ACTIVE
         else:
             status = M.MAV_STATE_STANDBY
-        return self.codec.heartbeat_encode(self.mav_type, MAV_AUTOPILOT_PX4, base_mode,
-                                           custom_mode_of(nav), status, 3)
+        return _HEARTBEAT.pack(custom_mode_of(nav), self.mav_type, MAV_AUTOPILOT_PX4, base_mode, status, 3)
 
-    def sys_status(self, now_us: int) -> mavlink2.MAVLink_message:
+    def sys_status(self, now_us: int) -> bytes:
         """Sensor bits: gyro/accel/mag/baro/AHRS healthy once an attitude estimate exists, GPS
         healthy while the global position is valid, pre-arm check bit = pre_flight_checks_pass;
         battery from battery_status (unknown: UINT16_MAX / −1 / −1)."""
         bus = self.bus
-        present = (SENSOR_GYRO | SENSOR_ACCEL | SENSOR_MAG | SENSOR_BARO | SENSOR_GPS | SENSOR_AHRS
-                   | SENSOR_ANGULAR_RATE_CONTROL | SENSOR_ATTITUDE_STABILIZATION | SENSOR_YAW_POSITION
-                   | SENSOR_Z_ALTITUDE_CONTROL | SENSOR_XY_POSITION_CONTROL | SENSOR_MOTOR_OUTPUTS
-                   | SENSOR_BATTERY | SENSOR_PREARM_CHECK)
-        health = (SENSOR_ANGULAR_RATE_CONTROL | SENSOR_ATTITUDE_STABILIZATION | SENSOR_YAW_POSITION
-                  | SENSOR_Z_ALTITUDE_CONTROL | SENSOR_XY_POSITION_CONTROL | SENSOR_MOTOR_OUTPUTS)
+        health = _HEALTH_ALWAYS
         att = bus.latest(topics.vehicle_attitude)
         if att is not None and att.valid:
             health |= SENSOR_GYRO | SENSOR_ACCEL | SENSOR_MAG | SENSOR_BARO | SENSOR_AHRS
@@ -216,7 +250,6 @@ class StreamEncoder:
         st = bus.latest(topics.vehicle_status)
         if st is not None and st.pre_flight_checks_pass:
             health |= SENSOR_PREARM_CHECK
-        enabled = present
         bat = bus.latest(topics.battery_status)
         if bat is not None and bat.connected:
             health |= SENSOR_BATTERY if bat.warning == 0 else 0
@@ -225,96 +258,106 @@ class StreamEncoder:
             remaining = _i(bat.remaining * 100.0, -1, 100, -1)
         else:
             voltage, current, remaining = 65535, -1, -1
-        return self.codec.sys_status_encode(present, enabled, health, 0, voltage, current, remaining,
-                                            0, 0, 0, 0, 0, 0)
+        return _SYS_STATUS.pack(_PRESENT, _PRESENT, health, 0, voltage, current, 0, 0, 0, 0, 0, 0,
+                                remaining, 0, 0, 0)
 
-    def extended_sys_state(self, now_us: int) -> mavlink2.MAVLink_message:
+    def extended_sys_state(self, now_us: int) -> bytes:
         """landed_state ON_GROUND/IN_AIR from vehicle_land_detected, TAKEOFF/LANDING in the auto
         takeoff/land modes while in the air; UNDEFINED before the land detector publishes."""
         ld = self.bus.latest(topics.vehicle_land_detected)
-        st = self.bus.latest(topics.vehicle_status)
         if ld is None:
             landed = M.MAV_LANDED_STATE_UNDEFINED
         elif ld.landed:
             landed = M.MAV_LANDED_STATE_ON_GROUND
         else:
             landed = M.MAV_LANDED_STATE_IN_AIR
+            st = self.bus.latest(topics.vehicle_status)
             if st is not None:
                 if st.nav_state == NavState.AUTO_TAKEOFF:
                     landed = M.MAV_LANDED_STATE_TAKEOFF
                 elif st.nav_state in (NavState.AUTO_LAND, NavState.DESCEND, NavState.AUTO_PRECLAND):
                     landed = M.MAV_LANDED_STATE_LANDING
-        return self.codec.extended_sys_state_encode(M.MAV_VTOL_STATE_UNDEFINED, landed)
+        return _EXTENDED_SYS_STATE.pack(M.MAV_VTOL_STATE_UNDEFINED, landed)
 
-    def home_position(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def home_position(self, now_us: int) -> bytes | None:
         """Only once home is set (valid_hpos)."""
         h = self.bus.latest(topics.home_position)
         if h is None or not h.valid_hpos:
             return None
         half = 0.5 * h.yaw
-        q = (math.cos(half), 0.0, 0.0, math.sin(half))
-        return self.codec.home_position_encode(
-            _i(h.lat * 1e7, -_INT32_MAX, _INT32_MAX), _i(h.lon * 1e7, -_INT32_MAX, _INT32_MAX),
-            _i(h.alt * 1000.0, -_INT32_MAX, _INT32_MAX), h.x, h.y, h.z, q, 0.0, 0.0, 0.0, h.timestamp_us)
+        big = _INT32_MAX
+        return _HOME_POSITION.pack(
+            _i(h.lat * 1e7, -big, big), _i(h.lon * 1e7, -big, big), _i(h.alt * 1000.0, -big, big),
+            h.x, h.y, h.z, math.cos(half), 0.0, 0.0, math.sin(half), 0.0, 0.0, 0.0, h.timestamp_us)
 
-    def attitude(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def attitude(self, now_us: int) -> bytes | None:
         att = self.bus.latest(topics.vehicle_attitude)
         if att is None:
             return None
-        roll, pitch, yaw = _euler(att.q)
-        av = self.bus.latest(topics.vehicle_angular_velocity)
-        p, q, r = av.xyz if av is not None else (0.0, 0.0, 0.0)
-        return self.codec.attitude_encode((att.timestamp_us // 1000) & 0xFFFFFFFF, roll, pitch, yaw, p, q, r)
-
-    def attitude_quaternion(self, now_us: int) -> mavlink2.MAVLink_message | None:
-        att = self.bus.latest(topics.vehicle_attitude)
-        if att is None:
-            return None
-        av = self.bus.latest(topics.vehicle_angular_velocity)
-        p, q, r = av.xyz if av is not None else (0.0, 0.0, 0.0)
         w, x, y, z = att.q
-        return self.codec.attitude_quaternion_encode((att.timestamp_us // 1000) & 0xFFFFFFFF,
-                                                     w, x, y, z, p, q, r)
+        roll = _atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+        s = 2.0 * (w * y - z * x)
+        pitch = _asin(-1.0 if s < -1.0 else 1.0 if s > 1.0 else s)
+        yaw = _atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        av = self.bus.latest(topics.vehicle_angular_velocity)
+        p, q, r = av.xyz if av is not None else _ZERO3
+        return _ATTITUDE.pack((att.timestamp_us // 1000) & 0xFFFFFFFF, roll, pitch, yaw, p, q, r)
 
-    def attitude_target(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def attitude_quaternion(self, now_us: int) -> bytes | None:
+        att = self.bus.latest(topics.vehicle_attitude)
+        if att is None:
+            return None
+        av = self.bus.latest(topics.vehicle_angular_velocity)
+        p, q, r = av.xyz if av is not None else _ZERO3
+        w, x, y, z = att.q
+        return _ATTITUDE_QUATERNION.pack((att.timestamp_us // 1000) & 0xFFFFFFFF, w, x, y, z, p, q, r,
+                                         0.0, 0.0, 0.0, 0.0)
+
+    def attitude_target(self, now_us: int) -> bytes | None:
+        """q_d and thrust (|thrust_body|) of vehicle_attitude_setpoint, body rates of
+        vehicle_rates_setpoint; type_mask 0."""
         sp = self.bus.latest(topics.vehicle_attitude_setpoint)
         if sp is None:
             return None
         rs = self.bus.latest(topics.vehicle_rates_setpoint)
-        rates = (rs.roll, rs.pitch, rs.yaw) if rs is not None else (0.0, 0.0, 0.0)
+        rr, pr, yr = (rs.roll, rs.pitch, rs.yaw) if rs is not None else _ZERO3
         tx, ty, tz = sp.thrust_body
-        thrust = math.sqrt(tx * tx + ty * ty + tz * tz)
-        return self.codec.attitude_target_encode((sp.timestamp_us // 1000) & 0xFFFFFFFF, 0, sp.q_d,
-                                                 rates[0], rates[1], rates[2], thrust)
+        w, x, y, z = sp.q_d
+        return _ATTITUDE_TARGET.pack((sp.timestamp_us // 1000) & 0xFFFFFFFF, w, x, y, z, rr, pr, yr,
+                                     math.sqrt(tx * tx + ty * ty + tz * tz), 0)
 
-    def local_position_ned(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def local_position_ned(self, now_us: int) -> bytes | None:
         lp = self.bus.latest(topics.vehicle_local_position)
         if lp is None:
             return None
-        return self.codec.local_position_ned_encode((lp.timestamp_us // 1000) & 0xFFFFFFFF,
-                                                    lp.x, lp.y, lp.z, lp.vx, lp.vy, lp.vz)
+        return _LOCAL_POSITION_NED.pack((lp.timestamp_us // 1000) & 0xFFFFFFFF,
+                                        lp.x, lp.y, lp.z, lp.vx, lp.vy, lp.vz)
 
-    def global_position_int(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def global_position_int(self, now_us: int) -> bytes | None:
         """relative_alt = alt − home alt (mm) when home altitude is valid, else −local z."""
-        gp = self.bus.latest(topics.vehicle_global_position)
+        bus = self.bus
+        gp = bus.latest(topics.vehicle_global_position)
         if gp is None:
             return None
-        lp = self.bus.latest(topics.vehicle_local_position)
-        home = self.bus.latest(topics.home_position)
+        lp = bus.latest(topics.vehicle_local_position)
+        home = bus.latest(topics.home_position)
         if home is not None and home.valid_alt:
             rel = gp.alt - home.alt
         else:
             rel = -lp.z if lp is not None else 0.0
-        vx, vy, vz, hdg = (lp.vx, lp.vy, lp.vz, lp.heading) if lp is not None else (0.0, 0.0, 0.0, math.nan)
+        if lp is not None:
+            vx, vy, vz, hdg = lp.vx, lp.vy, lp.vz, lp.heading
+        else:
+            vx, vy, vz, hdg = 0.0, 0.0, 0.0, math.nan
         hdg_cdeg = 65535 if hdg != hdg else _i(math.degrees(hdg) % 360.0 * 100.0, 0, 35999)
         big = _INT32_MAX
-        return self.codec.global_position_int_encode(
+        return _GLOBAL_POSITION_INT.pack(
             (gp.timestamp_us // 1000) & 0xFFFFFFFF, _i(gp.lat * 1e7, -big, big), _i(gp.lon * 1e7, -big, big),
             _i(gp.alt * 1000.0, -big, big), _i(rel * 1000.0, -big, big),
             _i(vx * 100.0, -32767, 32767), _i(vy * 100.0, -32767, 32767), _i(vz * 100.0, -32767, 32767),
             hdg_cdeg)
 
-    def gps_raw_int(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def gps_raw_int(self, now_us: int) -> bytes | None:
         """From the global position estimate (no separate GPS driver): 3D fix, 10 satellites
         while lat/lon are valid; eph/epv in cm, ground speed and course from local velocity."""
         gp = self.bus.latest(topics.vehicle_global_position)
@@ -326,72 +369,86 @@ class StreamEncoder:
         cog = _i(math.degrees(math.atan2(ve, vn)) % 360.0 * 100.0, 0, 35999, 65535) if vel > 0.1 else 65535
         fix = M.GPS_FIX_TYPE_3D_FIX if gp.lat_lon_valid else M.GPS_FIX_TYPE_NO_FIX
         big = _INT32_MAX
-        return self.codec.gps_raw_int_encode(
-            gp.timestamp_us, fix, _i(gp.lat * 1e7, -big, big), _i(gp.lon * 1e7, -big, big),
+        return _GPS_RAW_INT.pack(
+            gp.timestamp_us, _i(gp.lat * 1e7, -big, big), _i(gp.lon * 1e7, -big, big),
             _i(gp.alt * 1000.0, -big, big), _i(gp.eph * 100.0, 0, 65534, 65535),
-            _i(gp.epv * 100.0, 0, 65534, 65535), _i(vel * 100.0, 0, 65534, 65535), cog,
+            _i(gp.epv * 100.0, 0, 65534, 65535), _i(vel * 100.0, 0, 65534, 65535), cog, fix,
             10 if gp.lat_lon_valid else 0, _i(gp.alt_ellipsoid * 1000.0, -big, big),
             _i(gp.eph * 1000.0, 0, 2**32 - 1), _i(gp.epv * 1000.0, 0, 2**32 - 1), 0, 0, 0)
 
-    def gps_global_origin(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def gps_global_origin(self, now_us: int) -> bytes | None:
         lp = self.bus.latest(topics.vehicle_local_position)
         if lp is None or not lp.xy_global:
             return None
         big = _INT32_MAX
-        return self.codec.gps_global_origin_encode(
-            _i(lp.ref_lat * 1e7, -big, big), _i(lp.ref_lon * 1e7, -big, big),
-            _i(lp.ref_alt * 1000.0, -big, big), lp.ref_timestamp_us)
+        return _GPS_GLOBAL_ORIGIN.pack(_i(lp.ref_lat * 1e7, -big, big), _i(lp.ref_lon * 1e7, -big, big),
+                                       _i(lp.ref_alt * 1000.0, -big, big), lp.ref_timestamp_us)
 
-    def battery_status(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def battery_status(self, now_us: int) -> bytes | None:
         bat = self.bus.latest(topics.battery_status)
         if bat is None:
             return None
         cells = max(1, int(bat.cell_count)) if bat.cell_count else 1
         cell_mv = _i(bat.voltage_v * 1000.0 / cells, 0, 65534, 65535)
-        voltages = [cell_mv if i < min(cells, 10) else 65535 for i in range(10)]
-        return self.codec.battery_status_encode(
-            0, M.MAV_BATTERY_FUNCTION_ALL, M.MAV_BATTERY_TYPE_LIPO, 32767, voltages,
-            _i(bat.current_a * 100.0, -1, 32767, -1), -1, -1, _i(bat.remaining * 100.0, -1, 100, -1))
+        n = min(cells, 10)
+        voltages = (cell_mv,) * n + (65535,) * (10 - n)
+        return _BATTERY_STATUS.pack(
+            -1, -1, 32767, *voltages, _i(bat.current_a * 100.0, -1, 32767, -1), 0,
+            M.MAV_BATTERY_FUNCTION_ALL, M.MAV_BATTERY_TYPE_LIPO, _i(bat.remaining * 100.0, -1, 100, -1),
+            0, 0, 0, 0, 0, 0, 0, 0)
 
-    def vfr_hud(self, now_us: int) -> mavlink2.MAVLink_message | None:
-        lp = self.bus.latest(topics.vehicle_local_position)
+    def vfr_hud(self, now_us: int) -> bytes | None:
+        bus = self.bus
+        lp = bus.latest(topics.vehicle_local_position)
         if lp is None:
             return None
-        gp = self.bus.latest(topics.vehicle_global_position)
+        gp = bus.latest(topics.vehicle_global_position)
         speed = math.hypot(lp.vx, lp.vy)
         heading = _i(math.degrees(lp.heading) % 360.0, 0, 359)
-        motors = self.bus.latest(topics.actuator_motors)
+        motors = bus.latest(topics.actuator_motors)
         throttle = 0
         if motors is not None:
             vals = [c for c in motors.control if c == c]
             if vals:
                 throttle = _i(100.0 * sum(vals) / len(vals), 0, 100)
         alt = gp.alt if gp is not None else -lp.z
-        return self.codec.vfr_hud_encode(speed, speed, heading, throttle, alt, -lp.vz)
+        return _VFR_HUD.pack(speed, speed, alt, -lp.vz, heading, throttle)
 
-    def altitude(self, now_us: int) -> mavlink2.MAVLink_message | None:
-        lp = self.bus.latest(topics.vehicle_local_position)
+    def altitude(self, now_us: int) -> bytes | None:
+        bus = self.bus
+        lp = bus.latest(topics.vehicle_local_position)
         if lp is None:
             return None
-        gp = self.bus.latest(topics.vehicle_global_position)
-        home = self.bus.latest(topics.home_position)
+        gp = bus.latest(topics.vehicle_global_position)
+        home = bus.latest(topics.home_position)
         amsl = gp.alt if gp is not None else math.nan
         local = -lp.z
         rel = local - (-home.z) if home is not None and home.valid_lpos else math.nan
         clearance = lp.dist_bottom if lp.dist_bottom_valid else math.nan
-        return self.codec.altitude_encode(lp.timestamp_us, local + (lp.ref_alt if lp.z_global else 0.0),
-                                          amsl, local, rel, math.nan, clearance)
+        return _ALTITUDE.pack(lp.timestamp_us, local + (lp.ref_alt if lp.z_global else 0.0),
+                              amsl, local, rel, math.nan, clearance)
 
-    def position_target_local_ned(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def position_target_local_ned(self, now_us: int) -> bytes | None:
+        """vehicle_local_position_setpoint in LOCAL_NED; the ignore bit of every NaN field set."""
         sp = self.bus.latest(topics.vehicle_local_position_setpoint)
         if sp is None:
             return None
-        a = sp.acceleration
-        return self.codec.position_target_local_ned_encode(
-            (sp.timestamp_us // 1000) & 0xFFFFFFFF, M.MAV_FRAME_LOCAL_NED, 0, sp.x, sp.y, sp.z,
-            sp.vx, sp.vy, sp.vz, a[0], a[1], a[2], sp.yaw, sp.yawspeed)
+        ax, ay, az = sp.acceleration
+        vals = (sp.x, sp.y, sp.z, sp.vx, sp.vy, sp.vz, ax, ay, az)
+        mask = 0
+        bit = 1
+        for v in vals:
+            if v != v:
+                mask |= bit
+            bit <<= 1
+        if sp.yaw != sp.yaw:
+            mask |= 1024
+        if sp.yawspeed != sp.yawspeed:
+            mask |= 2048
+        return _POSITION_TARGET_LOCAL_NED.pack((sp.timestamp_us // 1000) & 0xFFFFFFFF, *vals, sp.yaw,
+                                               sp.yawspeed, mask, M.MAV_FRAME_LOCAL_NED)
 
-    def servo_output_raw(self, now_us: int) -> mavlink2.MAVLink_message | None:
+    def servo_output_raw(self, now_us: int) -> bytes | None:
         """actuator_motors scaled to PWM: [0, 1] -> 1000..2000 µs, NaN (disarmed) -> 900."""
         motors = self.bus.latest(topics.actuator_motors)
         if motors is None:
@@ -401,19 +458,30 @@ class StreamEncoder:
             out.append(PWM_DISARMED_US if c != c or c < 0.0
                        else _i(PWM_MIN_US + (PWM_MAX_US - PWM_MIN_US) * (c if c < 1.0 else 1.0), 0, 65535))
         out.extend([0] * (16 - len(out)))
-        return self.codec.servo_output_raw_encode(motors.timestamp_us & 0xFFFFFFFF, 0, *out)
+        return _SERVO_OUTPUT_RAW.pack(motors.timestamp_us & 0xFFFFFFFF, *out[:8], 0, *out[8:])
 
-    def timesync(self, now_us: int) -> mavlink2.MAVLink_message:
+    def rc_channels(self, now_us: int) -> bytes | None:
+        """rc_channels' raw µs values (UINT16_MAX beyond channel_count), chancount, rssi
+        (UINT8_MAX = unknown); nothing until rc_update has published."""
+        rc = self.bus.latest(topics.rc_channels)
+        if rc is None:
+            return None
+        n = max(0, min(18, int(rc.channel_count)))
+        raw = tuple(int(v) & 0xFFFF for v in rc.raw_us[:n]) + (0xFFFF,) * (18 - n)
+        rssi = 255 if rc.rssi < 0 else min(int(rc.rssi), 254)
+        return _RC_CHANNELS.pack((rc.timestamp_us // 1000) & 0xFFFFFFFF, *raw, n, rssi)
+
+    def timesync(self, now_us: int) -> bytes:
         """A TIMESYNC request (tc1 = 0, ts1 = our time in ns)."""
-        return self.codec.timesync_encode(0, now_us * 1000)
+        return _TIMESYNC.pack(0, now_us * 1000)
 
-    def system_time(self, now_us: int) -> mavlink2.MAVLink_message:
+    def system_time(self, now_us: int) -> bytes:
         """time_boot_ms from the run's clock; no real-time clock, so time_unix_usec = 0."""
-        return self.codec.system_time_encode(0, (now_us // 1000) & 0xFFFFFFFF)
+        return _SYSTEM_TIME.pack(0, (now_us // 1000) & 0xFFFFFFFF)
 
     # --- on request only ------------------------------------------------------------------
 
-    def autopilot_version(self, sysid: int) -> mavlink2.MAVLink_message:
+    def autopilot_version(self, sysid: int) -> bytes:
         """AUTOPILOT_VERSION as PX4 v1.15.0 (release) with PX4's capability set."""
         caps = (M.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | M.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
                 | M.MAV_PROTOCOL_CAPABILITY_MISSION_INT | M.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
@@ -422,26 +490,24 @@ class StreamEncoder:
                 | M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
                 | M.MAV_PROTOCOL_CAPABILITY_FLIGHT_TERMINATION | M.MAV_PROTOCOL_CAPABILITY_MAVLINK2
                 | M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE | M.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY)
-        git = list(b"fcuemu00")
-        return self.codec.autopilot_version_encode(
-            caps, FLIGHT_SW_VERSION, FLIGHT_SW_VERSION, 0, 0, git, git, [0] * 8, 0, 0,
-            UID_BASE + sysid - 1)
+        git = tuple(b"fcuemu00")
+        return _AUTOPILOT_VERSION.pack(caps, UID_BASE + sysid - 1, FLIGHT_SW_VERSION, FLIGHT_SW_VERSION,
+                                       0, 0, 0, 0, *git, *git, *(0,) * 8, *(0,) * 18)
 
-    def protocol_version_frame(self, mav: mavlink2.MAVLink) -> bytes:
-        """PROTOCOL_VERSION (id 300; not in pymavlink's dialect): version 200, min 100, max 200."""
-        payload = struct.pack("<HHH8s8s", 200, 100, 200, bytes(8), bytes(8))
-        return pack_raw(mav, 300, "PROTOCOL_VERSION", 217, payload)
+    def protocol_version(self) -> bytes:
+        """PROTOCOL_VERSION (id 300): version 200, min 100, max 200."""
+        return PROTOCOL_VERSION.pack(200, 100, 200, bytes(8), bytes(8))
 
-    def flight_information(self, now_us: int) -> mavlink2.MAVLink_message:
+    def flight_information(self, now_us: int) -> bytes:
         st = self.bus.latest(topics.vehicle_status)
         armed_us = st.armed_time_us if st is not None else 0
         takeoff_us = st.takeoff_time_us if st is not None else 0
-        return self.codec.flight_information_encode((now_us // 1000) & 0xFFFFFFFF, armed_us, takeoff_us, 0)
+        return _FLIGHT_INFORMATION.pack(armed_us, takeoff_us, 0, (now_us // 1000) & 0xFFFFFFFF, 0)
 
-    def storage_information(self, now_us: int) -> mavlink2.MAVLink_message:
+    def storage_information(self, now_us: int) -> bytes:
         """No storage is emulated: one storage, status NOT_SUPPORTED."""
-        return self.codec.storage_information_encode((now_us // 1000) & 0xFFFFFFFF, 1, 1,
-                                                     M.STORAGE_STATUS_NOT_SUPPORTED, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return _STORAGE_INFORMATION.pack((now_us // 1000) & 0xFFFFFFFF, 0.0, 0.0, 0.0, 0.0, 0.0, 1, 1,
+                                         M.STORAGE_STATUS_NOT_SUPPORTED, 0, b"", 0)
 
 
 FLIGHT_SW_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | 255

@@ -132,3 +132,41 @@ def raw_value(msg: mavlink2.MAVLink_message) -> bytes:
 
 def int_of(msg: mavlink2.MAVLink_message) -> int:
     return struct.unpack("<i", raw_value(msg))[0]
+
+
+def publish_everything(bus: Bus, now: int) -> None:
+    """Publish every topic a stream reads, with non-trivial values (NaNs included)."""
+    from fcu.msg import topics
+    from fcu.msg.actuators import ActuatorMotors
+    from fcu.msg.estimate import (
+        BatteryStatus,
+        VehicleAngularVelocity,
+        VehicleAttitude,
+        VehicleGlobalPosition,
+        VehicleLocalPosition,
+    )
+    from fcu.msg.offboard import VehicleAttitudeSetpoint, VehicleLocalPositionSetpoint, VehicleRatesSetpoint
+    from fcu.msg.rc import RcChannels
+    from fcu.msg.status import HomePosition, VehicleLandDetected, VehicleStatus
+
+    nan = float("nan")
+    bus.publish(topics.vehicle_status, VehicleStatus(now, arming_state=2, nav_state=14))
+    bus.publish(topics.vehicle_attitude, VehicleAttitude(now, q=(0.9, 0.1, -0.2, 0.3742)))
+    bus.publish(topics.vehicle_angular_velocity, VehicleAngularVelocity(now, xyz=(0.1, -0.2, 0.3)))
+    bus.publish(topics.vehicle_local_position, VehicleLocalPosition(
+        now, x=1.5, y=-2.0, z=-3.25, vx=0.5, vy=-0.25, vz=0.1, heading=1.2, xy_global=True, z_global=True,
+        ref_lat=47.397742, ref_lon=8.545594, ref_alt=488.0))
+    bus.publish(topics.vehicle_global_position, VehicleGlobalPosition(
+        now, lat=47.3977, lon=8.5456, alt=491.25, lat_lon_valid=True, eph=0.5, epv=0.8))
+    bus.publish(topics.home_position, HomePosition(now, lat=47.397742, lon=8.545594, alt=488.0, yaw=0.3,
+                                                   valid_hpos=True, valid_alt=True, valid_lpos=True))
+    bus.publish(topics.actuator_motors, ActuatorMotors(now, control=(0.5, 0.6, nan, 1.2) + (nan,) * 8))
+    bus.publish(topics.vehicle_attitude_setpoint, VehicleAttitudeSetpoint(now, (1.0, 0.0, 0.0, 0.0),
+                                                                          (0.0, 0.0, -0.55)))
+    bus.publish(topics.vehicle_rates_setpoint, VehicleRatesSetpoint(now, 0.1, 0.2, -0.3, (0.0, 0.0, -0.5)))
+    bus.publish(topics.vehicle_local_position_setpoint, VehicleLocalPositionSetpoint(
+        now, x=1.0, y=nan, z=-5.0, vx=nan, vy=0.5, vz=0.0, yaw=nan))
+    bus.publish(topics.vehicle_land_detected, VehicleLandDetected(now, landed=False))
+    bus.publish(topics.battery_status, BatteryStatus(now, connected=True, voltage_v=16.2, current_a=12.5,
+                                                     remaining=0.7, cell_count=4))
+    bus.publish(topics.rc_channels, RcChannels(now, channel_count=8, raw_us=(1500,) * 8 + (0,) * 10, rssi=80))

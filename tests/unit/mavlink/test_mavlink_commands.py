@@ -64,9 +64,10 @@ def test_protocol_version_frame_is_valid():
 
     from fcu.bus import Bus
     from fcu.mavlink.streams import StreamEncoder
+    from fcu.mavlink.wire import PROTOCOL_VERSION
 
     mav = mavlink2.MAVLink(None, 1, 1)
-    frame = StreamEncoder(Bus(), make_params(), mav).protocol_version_frame(mav)
+    frame = PROTOCOL_VERSION.frame(mav, StreamEncoder(Bus(), make_params()).protocol_version())
     assert frame[0] == 0xFD and frame[7:10] == bytes((44, 1, 0))  # id 300
     crc = x25crc(frame[1:-2])
     crc.accumulate(bytes((217,)))
