@@ -15,20 +15,20 @@ from pathlib import Path
 from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
 
 from drivers.output import install_signal_handlers, open_output
+from drivers.rc.registry import open_rc_input
 from drivers.url import DriverError
 from fcu.mavlink.endpoint import EndpointConfig, LinkConfig
+from fcu.mavlink.link import PROFILES as LINK_PROFILES
 from fcu.params.storage import ParamStorageError, read_param_file
 from hil.cli_params import add_params_subcommand
 from hil.clock import LockstepClock, RealTimeClock
 from hil.dynamics.bench import BenchVehicle
 from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig, build_parameters
 
-LINK_PROFILES = ("normal", "onboard")
-
 
 def parse_link(url: str) -> LinkConfig:
-    """``--mavlink`` value: a transport URL, optionally with ``mode=normal|onboard``
-    (default: onboard for udp/tcp, normal for serial radios)."""
+    """``--mavlink`` value: a transport URL, optionally with ``mode=normal|onboard|radio``
+    (default: onboard for udp/tcp, normal for serial) and ``rate=B/s`` (link data rate)."""
     parts = urlsplit(url)
     query = parse_qsl(parts.query)
     modes = [v for k, v in query if k == "mode"]
@@ -69,7 +69,7 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mavlink", action="append", type=parse_link, default=[], metavar="URL",
                    help="add a MAVLink link: udp://[host]:port?remote=host:port, udpin://host:port, "
                    "udpout://host:port, tcp://host:port, serial:///dev/ttyX?baud=921600; "
-                   "add mode=normal|onboard to pick the stream set")
+                   "add mode=normal|onboard|radio to pick the stream set, rate=B/s for the data rate")
     p.add_argument("--no-sitl-links", action="store_true",
                    help="do not open the default SITL UDP links (18570->14550, 14580->14540)")
     p.add_argument("--instance", type=int, default=0, help="SITL instance: ports + instance (like px4 -i)")
@@ -77,6 +77,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help="drive an actuator output (repeatable): dronecan+socketcan://can0, "
                    "pwm+sysfs://pwmchip0?channels=0,1, pca9685+i2c://1/0x40, pigpio://host, "
                    "virtual://name; real outputs stay disarmed unless the URL has arm=1")
+    p.add_argument("--rc", action="append", default=[], metavar="URL",
+                   help="add an RC receiver (repeatable): sbus:///dev/ttyAMA1, "
+                   "crsf:///dev/ttyAMA2?baud=420000, virtual+sbus://, virtual+crsf://")
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
     p.add_argument("--airframe", type=int, default=None,
@@ -135,15 +138,25 @@ def run_sim(args: argparse.Namespace) -> int:
                            mission_file=args.mission_file)
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
     outputs: list = []
+    rc_inputs: list = []
+    for url in args.rc:
+        try:
+            rc_inputs.append(open_rc_input(url))
+        except (DriverError, OSError, ValueError) as exc:
+            for item in [*links, *rc_inputs]:
+                item.close()
+            print(f"fcu-emu: cannot open RC input {url}: {exc}", file=sys.stderr)
+            return 2
     on_bench = args.command == "bench" or getattr(args, "no_sim", False)
     try:
         built = build_parameters(config)
         for url in args.output:
             outputs.append(open_output(url, built[0]))
         vehicle = SimulatedVehicle(clock, config, links, outputs=outputs,
-                                   model=BenchVehicle() if on_bench else None, params=built)
+                                   model=BenchVehicle() if on_bench else None, params=built,
+                                   rc_inputs=rc_inputs)
     except (DriverError, OSError, ValueError, KeyError) as exc:  # ParamStorageError is a ValueError
-        for item in [*links, *outputs]:
+        for item in [*links, *outputs, *rc_inputs]:
             item.close()
         print(f"fcu-emu: {exc}", file=sys.stderr)
         return 2
@@ -157,6 +170,8 @@ def run_sim(args: argparse.Namespace) -> int:
     for out in outputs:
         armable = "may arm" if getattr(out, "allow_arm", False) else "stays disarmed (no arm=1)"
         print(f"  output  {out.name} ({armable})", flush=True)
+    for url, rx in zip(args.rc, rc_inputs, strict=True):
+        print(f"  RC      {rx.module_name} {url}", flush=True)
 
     def on_sigterm(_signo, _frame):
         raise KeyboardInterrupt

@@ -47,6 +47,7 @@ def test_cli_exports_the_stored_file_as_qgc_params(tmp_path):
     done = subprocess.run([sys.executable, "-m", "hil", "params", "export", str(out), "--from", str(path)],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
-    lines = {ln.split("\t")[2]: ln.split("\t") for ln in out.read_text().splitlines() if not ln.startswith("#")}
+    rows = [ln.split("\t") for ln in out.read_text().splitlines() if not ln.startswith("#")]
+    lines = {row[2]: row for row in rows}
     assert float(lines["MPC_XY_VEL_MAX"][3]) == 7.5 and lines["MPC_XY_VEL_MAX"][4] == "9"
     assert lines["SYS_AUTOSTART"][3] == "4001" and lines["SYS_AUTOSTART"][4] == "6"
