@@ -1,8 +1,10 @@
 """Lockstep speed of the whole stack: simulated seconds per wall second.
 
 Runs a simulated quad (all modules at PX4's rates, both PX4 SITL MAVLink links streaming on
-UDP loopback to ports nobody reads) through: boot, arm in Offboard, a 5 m climb and hover,
-streaming a setpoint at 20 Hz from a pymavlink client. Prints the median of several runs.
+UDP loopback: the GCS link to a port nobody reads, the offboard link to a pymavlink client)
+through: boot, arm in Offboard, a 5 m climb and hover, the client streaming a setpoint at 20 Hz
+and reading everything it is sent. Prints the median of several runs. ``--no-links``: one
+onboard link only.
 
     .venv/bin/python benchmarks/bench_lockstep.py [--seconds 30] [--runs 5] [--no-links]
 """
@@ -25,12 +27,14 @@ from tests.scenario.harness import Client  # noqa: E402
 
 
 def one_run(seconds: float, with_links: bool, instance: int) -> tuple[float, float]:
-    api = open_link("udp://127.0.0.1:0", "onboard")
-    links = [api]
     if with_links:
-        links += EndpointConfig.sitl(instance).open()
+        links = EndpointConfig.sitl(instance).open()
+        api = links[1]
+    else:
+        api = open_link("udp://127.0.0.1:0", "onboard")
+        links = [api]
     vehicle = SimulatedVehicle(LockstepClock(), links=links)
-    client = Client(api.transport.local_address)
+    client = Client(("127.0.0.1", api.transport.local_address[1]))
     mav = client.mav
     sp = mav.set_position_target_local_ned_encode(0, 1, 1, 1, 3576, 0, 0, -5, 0, 0, 0, 0, 0, 0, 0, 0)
     client.send(mav.heartbeat_encode(6, 8, 0, 0, 0, 4))
