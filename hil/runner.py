@@ -5,9 +5,9 @@ every module to a :class:`fcu.scheduler.Scheduler` in PX4's data-flow order, and
 whatever clock it is given: :class:`hil.clock.RealTimeClock` for ``fcu-emu sim``,
 :class:`hil.clock.LockstepClock` for tests and ``--lockstep``. The order within one 400 Hz tick:
 
-    mavlink_rx → groundtruth → ekf2 → land_detector → commander → flight_mode_manager →
-    mc_pos_control → mc_att_control → mc_rate_control → control_allocator → simulator →
-    mavlink_tx
+    mavlink_rx → rc_input(s) → rc_update → manual_control → groundtruth → ekf2 → land_detector →
+    commander → flight_mode_manager → mc_pos_control → mc_att_control → mc_rate_control →
+    control_allocator → simulator → mavlink_tx
 
 so a setpoint received at the start of a tick can reach the motors within the same tick, and
 telemetry sent at its end shows that tick's state.
@@ -20,6 +20,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from drivers.rc.base import RcInputModule
 from fcu.allocation.module import ControlAllocator
 from fcu.bus import Bus
 from fcu.commander.commander import Commander
@@ -39,6 +40,7 @@ from fcu.params import Parameters
 from fcu.params.airframe import airframe_path, apply_param_file
 from fcu.params.registry import fcu_definitions
 from fcu.params.storage import ParamAutosave, snapshot_baseline
+from fcu.rc.modules import ManualControlModule, RcUpdateModule
 from fcu.scheduler import Scheduler
 from hil.dynamics.module import DynamicsModule
 from hil.params import hil_definitions
@@ -46,6 +48,8 @@ from hil.sensors.groundtruth import GroundTruthModule
 
 PX4_SITL_HOME = (47.397742, 8.545594, 488.0)
 """PX4 SITL's default home: lat deg, lon deg, alt m AMSL."""
+RC_INPUT_RATE_HZ = 200.0
+"""Receiver poll and rc_update rate (a divisor of the 400 Hz tick; PX4 polls every 4 ms)."""
 
 
 @dataclass(slots=True)
@@ -107,12 +111,16 @@ class SimulatedVehicle:
             (``hil.dynamics.bench.BenchVehicle`` for a vehicle on a test stand).
         extra_modules: more modules, run after the simulator and before mavlink_tx.
         params: what ``build_parameters(config)`` returned, if already built; default: build.
+        rc_inputs: opened RC receivers (``drivers.rc.open_rc_input``), each polled by an
+            :class:`drivers.rc.base.RcInputModule`; rc_update and manual_control always run (a
+            MAVLink joystick needs manual_control even without a receiver).
     """
 
     def __init__(self, clock, config: VehicleConfig | None = None,
                  links: Sequence[MavlinkLink] = (), outputs: Sequence = (),
                  model=None, extra_modules: Iterable = (),
-                 params: tuple[Parameters, ParamAutosave | None] | None = None) -> None:
+                 params: tuple[Parameters, ParamAutosave | None] | None = None,
+                 rc_inputs: Sequence = ()) -> None:
         self.config = config or VehicleConfig()
         self.clock = clock
         self.bus = Bus()
@@ -134,11 +142,15 @@ class SimulatedVehicle:
         self.control_allocator = ControlAllocator(bus, params)
         self.mavlink = MavlinkEndpoint(bus, params, list(links))
         self.output = OutputModule(bus, params, list(outputs)) if outputs else None
+        self.rc_inputs = [RcInputModule(bus, rx, rate_hz=RC_INPUT_RATE_HZ) for rx in rc_inputs]
+        self.rc_update = RcUpdateModule(bus, params, rate_hz=RC_INPUT_RATE_HZ)
+        self.manual_control = ManualControlModule(bus, params)
         self.mission = MavlinkMissionProtocol(self.mavlink.receiver, mission_file=self.config.mission_file)
 
         self.scheduler = Scheduler(clock, tick_hz=float(params["IMU_GYRO_RATEMAX"]))
         receiver, streamer = self.mavlink.modules
-        for module in (receiver, self.mission, self.groundtruth, self.estimator, self.land_detector,
+        for module in (receiver, self.mission, *self.rc_inputs, self.rc_update, self.manual_control,
+                       self.groundtruth, self.estimator, self.land_detector,
                        self.commander, self.flight_mode_manager, self.position_control,
                        self.attitude_control, self.rate_control, self.control_allocator,
                        *([self.output] if self.output else []), self.dynamics,
@@ -185,6 +197,8 @@ class SimulatedVehicle:
             self.output.close()
         if self.param_autosave is not None:
             self.param_autosave.close()
+        for rc in self.rc_inputs:
+            rc.receiver.close()
         self.mavlink.close()
 
     def close(self) -> None:

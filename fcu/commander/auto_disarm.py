@@ -4,7 +4,8 @@ After a takeoff has been detected since arming: disarm once landed has been true
 COM_DISARM_LAND s (≤ 0 disables; not while landed in an unfinished mission) → reason
 AUTO_DISARM_LAND ("Disarmed by landing"). Without a takeoff: disarm COM_DISARM_PRFLT s after
 arming (≤ 0 disables) → AUTO_DISARM_PREFLIGHT ("Disarmed by auto preflight disarming").
-A kill switch or lockdown forces a disarm after COM_KILL_DISARM s.
+A kill switch (reason KILL_SWITCH, "Disarmed by kill-switch") or lockdown (LOCKDOWN) forces a
+disarm after COM_KILL_DISARM s.
 """
 
 from __future__ import annotations
@@ -65,6 +66,7 @@ class AutoDisarm:
         landed_amid_mission: bool = False,
         lockdown: bool = False,
         kill_disarm_s: float = 5.0,
+        kill: bool = False,
     ) -> tuple[int, bool] | None:
         """Returns (reason, forced) when the vehicle must be disarmed now, else None."""
         if not armed:
@@ -86,6 +88,6 @@ class AutoDisarm:
                 )
                 return int(reason), False
         self._killed.delay_us = int(kill_disarm_s * 1e6)
-        if self._killed.update(lockdown, now_us):
-            return int(ArmDisarmReason.LOCKDOWN), True
+        if self._killed.update(lockdown or kill, now_us):
+            return int(ArmDisarmReason.KILL_SWITCH if kill else ArmDisarmReason.LOCKDOWN), True
         return None

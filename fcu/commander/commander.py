@@ -4,8 +4,21 @@
 of PX4's 10 ms loop, in PX4's order — land detector, home, auto-disarm, mission progress, manual
 control, GCS link (telemetry_status, COM_DL_LOSS_T), mode intention + failsafe, health checks
 (every 100 ms, or at once when something changed, e.g. an offboard setpoint arriving while the
-signal is lost), commands (handled last; a mode change shows in the next loop, as on PX4).
-:class:`Commander` is the thin module around it (name "commander", 100 Hz).
+signal is lost), commands, then action requests (handled last; a mode change shows in the next
+loop, as on PX4). :class:`Commander` is the thin module around it (name "commander", 100 Hz).
+
+Manual control (``Commander::manualControlCheck``, ``executeActionRequest``): each new valid
+manual_control_setpoint updates the throttle-position flags for arming and, armed in an auto
+mode (COM_RC_OVERRIDE bit 0) or Offboard (bit 1) on a multicopter, a moving stick switches to
+POSCTL ("Pilot took over using sticks") or, with a failsafe active, asks the failsafe for a
+takeover. ``action_request`` (:mod:`fcu.rc.actions`, from manual_control) arms / disarms
+(reasons RC stick / switch / button: "Armed by RC (switch)"), toggles the kill switch
+(``actuator_armed.kill``, "Kill engaged" / "Kill disengaged"; forced disarm after
+COM_KILL_DISARM, "Disarmed by kill-switch") and switches modes (flight-mode slot, return /
+loiter / offboard switches; refused modes get "Switching to X is currently not available").
+Manual control loss ("Manual control lost", "Manual control regained after X s") is measured
+by :class:`fcu.commander.checks.ManualControlCheck`; its failsafe (NAV_RCL_ACT, COM_RCL_EXCEPT,
+ignored if missing at arming) is in :mod:`fcu.commander.failsafe`.
 
 Cost: a loop in which nothing happens (no command, no new land detector / manual control /
 mission result / telemetry_status, no offboard_control_mode that matters, no timer due) returns
@@ -18,9 +31,10 @@ Boot mode: the user intention starts at AUTO_LOITER (Hold) — see
 input before any mode change switches the intention to POSCTL.
 
 Doc-strict (EMU_DOC_STRICT = 1): the stream rules of :mod:`fcu.offboard.doc_strict` act through
-the offboard check; violations (the commander's own and those other modules publish on
-``doc_strict_violation``) are counted, reported as STATUSTEXT WARNING, and summarised by
-:meth:`Commander.doc_strict_summary`.
+the offboard check, and the stick override uses the documented test (a stick deflected more
+than COM_RC_STICK_OV % from centre) instead of the firmware's stick-rate test; violations (the
+commander's own and those other modules publish on ``doc_strict_violation``) are counted,
+reported as STATUSTEXT WARNING, and summarised by :meth:`Commander.doc_strict_summary`.
 """
 
 from __future__ import annotations
@@ -31,7 +45,7 @@ from dataclasses import dataclass, field
 from fcu.bus import Bus
 from fcu.commander.arm_state import FAILSAFE_REASON, ArmConditions, ArmStateMachine, TransitionResult
 from fcu.commander.auto_disarm import AutoDisarm
-from fcu.commander.checks import CheckInputs
+from fcu.commander.checks import CheckInputs, ManualControlCheck
 from fcu.commander.checks.offboard import OffboardCheck
 from fcu.commander.command_handler import NAV_STATE_NAMES, CommandHandler
 from fcu.commander.control_mode import vehicle_control_mode
@@ -75,6 +89,19 @@ from fcu.offboard.doc_strict import (
     doc_strict_violation,
 )
 from fcu.params import Parameters, UnknownParameter
+from fcu.rc.actions import (
+    ACTION_ARM,
+    ACTION_DISARM,
+    ACTION_KILL,
+    ACTION_SWITCH_MODE,
+    ACTION_TOGGLE_ARMING,
+    ACTION_UNKILL,
+    SOURCE_RC_BUTTON,
+    SOURCE_RC_SWITCH,
+    SOURCE_STICK_GESTURE,
+    ActionRequest,
+    action_request,
+)
 
 CHECK_INTERVAL_US = 100_000
 STATUS_INTERVAL_US = 500_000
@@ -125,6 +152,8 @@ class CommanderInputs:
     """``telemetry_status`` messages new this loop (one per link and second)."""
     doc_violations: list[DocStrictViolation] = field(default_factory=list)
     """Doc-strict violations other modules reported this loop."""
+    actions: list[ActionRequest] = field(default_factory=list)
+    """``action_request`` messages new this loop (RC switches, stick gestures, mode slot)."""
 
 
 @dataclass(slots=True)
@@ -227,6 +256,11 @@ class CommanderCore:
             (c for c in self.checks.checks if isinstance(c, OffboardCheck)), OffboardCheck()
         )
         self._stream_ocm: OffboardControlMode | None = None
+        self._manual_check = next(
+            (c for c in self.checks.checks if isinstance(c, ManualControlCheck)), ManualControlCheck()
+        )
+        self.manual_lockdown = False
+        """Kill switch engaged (``actuator_armed.kill``, PX4 ``manual_lockdown``)."""
 
     @classmethod
     def from_parameters(cls, params: Parameters) -> CommanderCore:
@@ -269,6 +303,10 @@ class CommanderCore:
     def _run_checks(self, now_us: int) -> None:
         self.checks.update(now_us, self.armed, self.nav_state, self._check_inputs(), self.vehicle_type)
         self._last_check_us = now_us
+        mc = self._manual_check
+        if mc.texts:
+            self._out.logs.extend(mc.texts)
+            mc.texts.clear()
         ok = self.checks.can_arm(self.nav_state)
         if ok != self._pre_flight_checks_pass:
             self._pre_flight_checks_pass = ok
@@ -379,6 +417,7 @@ class CommanderCore:
             or inputs.new_manual_control
             or inputs.new_mission_result
             or inputs.telemetry
+            or inputs.actions
             or self._param_generation() != self._last_param_gen
         ):
             return False
@@ -440,6 +479,10 @@ class CommanderCore:
                 if ack is not None:
                     out.acks.append(ack)
             self._status_changed = True
+        if inputs.actions:
+            for a in inputs.actions:
+                self._execute_action(now_us, a)
+            self._status_changed = True
         ocm_changed = False
         if ocm is not self._last_ocm:
             self._last_ocm = ocm
@@ -461,6 +504,7 @@ class CommanderCore:
                 armed=self.armed,
                 ready_to_arm=self._pre_flight_checks_pass or self.armed,
                 lockdown=term,
+                kill=self.manual_lockdown,
                 termination=term,
             )
             self._last_publish_us = now_us
@@ -526,6 +570,7 @@ class CommanderCore:
             float(self.param("COM_DISARM_PRFLT")),
             lockdown=self.nav_state == NavState.TERMINATION,
             kill_disarm_s=float(self.param("COM_KILL_DISARM")),
+            kill=self.manual_lockdown,
         )
         if r is not None:
             self.disarm(now_us, r[0], r[1])
@@ -548,6 +593,39 @@ class CommanderCore:
             )
             self.intention.change(mode, self.armed, self.nav_state)
 
+    def _sticks_moving(self, m: ManualControlSetpoint) -> bool:
+        """The firmware's test (``sticks_moving``: stick *rate* above COM_RC_STICK_OV %/s), or in
+        doc-strict mode the documentation's: a stick *deflected* more than COM_RC_STICK_OV % from
+        centre (roll, pitch, yaw or throttle, each −1..1 with 0 at centre)."""
+        if not self.doc_strict:
+            return m.sticks_moving
+        th = 0.01 * float(self.param("COM_RC_STICK_OV"))
+        return abs(m.roll) > th or abs(m.pitch) > th or abs(m.yaw) > th or abs(m.throttle) > th
+
+    def _execute_action(self, now_us: int, a: ActionRequest) -> None:
+        """PX4 ``Commander::executeActionRequest``."""
+        reason = _ACTION_REASON.get(a.source, int(ArmDisarmReason.TRANSITION_TO_STANDBY))
+        act = a.action
+        if act == ACTION_TOGGLE_ARMING:
+            act = ACTION_DISARM if self.armed else ACTION_ARM
+        if act == ACTION_ARM:
+            self.arm(now_us, reason, True)
+        elif act == ACTION_DISARM:
+            self.disarm(now_us, reason, False)
+        elif act == ACTION_KILL:
+            if not self.manual_lockdown:
+                self.log("Kill engaged", Severity.INFO if self.landed else Severity.CRITICAL)
+                self.manual_lockdown = True
+        elif act == ACTION_UNKILL:
+            if self.manual_lockdown:
+                self.log("Kill disengaged", Severity.INFO)
+                self.manual_lockdown = False
+        elif act == ACTION_SWITCH_MODE:
+            if not self.intention.change(a.mode, self.armed, self.nav_state, allow_fallback=True):
+                if a.mode == NavState.OFFBOARD:
+                    self._doc_refused(now_us, "switch to Offboard while armed")
+                self.reject_mode(now_us, a.mode)
+
     def _manual_control(self, i: CommanderInputs) -> None:
         m = i.manual_control
         if not i.new_manual_control or m is None or not m.valid:
@@ -557,7 +635,7 @@ class CommanderCore:
         if self.armed:
             v = self._vcm
             if (
-                m.sticks_moving
+                self._sticks_moving(m)
                 and not v.flag_control_manual_enabled
                 and self.vehicle_type == VEHICLE_TYPE_ROTARY_WING
             ):
@@ -643,6 +721,14 @@ class CommanderCore:
         )
 
 
+_ACTION_REASON: dict[int, int] = {
+    SOURCE_STICK_GESTURE: int(ArmDisarmReason.RC_STICK),
+    SOURCE_RC_SWITCH: int(ArmDisarmReason.RC_SWITCH),
+    SOURCE_RC_BUTTON: 14,
+}
+"""action_request source → arm_disarm_reason (PX4 rc_stick / rc_switch / rc_button)."""
+
+
 def _ocm_flags(ocm: OffboardControlMode | None) -> tuple[bool, ...]:
     if ocm is None:
         return ()
@@ -665,7 +751,8 @@ class Commander:
     ``vehicle_global_position``, ``vehicle_attitude``, ``vehicle_angular_velocity``,
     ``vehicle_land_detected``, ``manual_control_setpoint``, ``battery_status``,
     ``mission_result``, ``telemetry_status`` (queued, GCS link state), ``doc_strict_violation``
-    (queued). Runs at 100 Hz (PX4's 10 ms loop).
+    (queued), ``action_request`` (queued: RC arm/kill/mode switches and stick gestures, from
+    manual_control). Runs at 100 Hz (PX4's 10 ms loop).
     """
 
     name = "commander"
@@ -689,6 +776,7 @@ class Commander:
         self._mission = bus.subscribe(t.mission_result)
         self._telemetry = bus.subscribe(t.telemetry_status)
         self._doc = bus.subscribe(doc_strict_violation)
+        self._actions = bus.subscribe(action_request)
         self._inputs = CommanderInputs()
 
     def doc_strict_summary(self) -> str:
@@ -730,6 +818,13 @@ class Commander:
             i.doc_violations = docs
         elif i.doc_violations:
             i.doc_violations = []
+        if self._actions.updated():
+            acts = []
+            while (ar := self._actions.update()) is not None:
+                acts.append(ar)
+            i.actions = acts
+        elif i.actions:
+            i.actions = []
         core = self.core
         if core.quiet(now_us, i):
             return

@@ -98,6 +98,8 @@ PARAMS = (
     param_float(
         "COM_KILL_DISARM", 5.0, 0.0, 30.0, "s", "Timeout value for disarming when kill switch is engaged"
     ),
+    param_int("COM_RC_ARM_HYST", 1000, 100, 1500, "ms", "RC input arm/disarm command duration"),
+    param_bool("COM_ARM_SWISBTN", False, "Arm switch is a momentary button"),
     param_int(
         "COM_TAKEOFF_ACT",
         0,

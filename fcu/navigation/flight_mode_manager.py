@@ -3,8 +3,9 @@ publishes its ``trajectory_setpoint`` (PX4 ``flight_mode_manager`` + the navigat
 
 * Tasks run only while armed; a task is (re)activated on every nav-state change and on arming.
 * OFFBOARD: nothing is published — the MAVLink receiver publishes the setpoints.
-* MANUAL, ACRO, TERMINATION: nothing (no position control). STAB publishes a
-  ``vehicle_attitude_setpoint`` (mc_att_control does not map sticks itself).
+* MANUAL, TERMINATION: nothing (no position control). STAB publishes a
+  ``vehicle_attitude_setpoint`` and ACRO a ``vehicle_rates_setpoint`` from the sticks (PX4's
+  mc_att_control / mc_rate_control do that; here the controllers only follow setpoints).
 * AUTO_TAKEOFF reports completion on ``mission_result`` (finished = True); the commander then
   switches to Hold, as PX4's navigator → commander path, and Hold keeps the takeoff point.
 * The navigator part of NAV_TAKEOFF (param7 altitude, m AMSL) and DO_REPOSITION (param5/6/7 lat,
@@ -13,7 +14,8 @@ publishes its ``trajectory_setpoint`` (PX4 ``flight_mode_manager`` + the navigat
 
 Reads vehicle_status, vehicle_local_position, home_position, vehicle_land_detected,
 manual_control_setpoint, vehicle_command. Publishes trajectory_setpoint,
-vehicle_attitude_setpoint (STAB only), mission_result, mavlink_log.
+vehicle_attitude_setpoint (STAB only), vehicle_rates_setpoint (ACRO only), mission_result,
+mavlink_log.
 """
 
 from __future__ import annotations
@@ -26,9 +28,10 @@ from fcu.msg import topics as t
 from fcu.msg.commands import MavlinkLog
 from fcu.msg.estimate import VehicleLocalPosition
 from fcu.msg.mission import MissionResult
-from fcu.msg.offboard import TrajectorySetpoint, VehicleAttitudeSetpoint
+from fcu.msg.offboard import TrajectorySetpoint, VehicleAttitudeSetpoint, VehicleRatesSetpoint
 from fcu.msg.status import NavState
 from fcu.navigation.tasks import (
+    Acro,
     AutoLand,
     AutoLoiter,
     AutoRtl,
@@ -61,6 +64,7 @@ class FlightModeManager:
             NavState.POSITION_SLOW: ManualPosition(),
             NavState.ALTCTL: ManualAltitude(),
             NavState.STAB: Stabilized(),
+            NavState.ACRO: Acro(),
             NavState.AUTO_LOITER: AutoLoiter(),
             NavState.AUTO_TAKEOFF: AutoTakeoff(),
             NavState.AUTO_LAND: AutoLand(),
@@ -143,6 +147,8 @@ class FlightModeManager:
             bus.publish(t.trajectory_setpoint, sp)
         elif isinstance(sp, VehicleAttitudeSetpoint):
             bus.publish(t.vehicle_attitude_setpoint, sp)
+        elif isinstance(sp, VehicleRatesSetpoint):
+            bus.publish(t.vehicle_rates_setpoint, sp)
         if task.finished and not self._finished_sent:
             bus.publish(t.mission_result, MissionResult(timestamp_us=now_us, finished=True))
             self._finished_sent = True

@@ -1,10 +1,28 @@
 """Navigation parameters (PX4 navigator: ``mission_params.c``, ``navigator_params.c``, ``rtl_params.c``).
 
 MPC_* speeds belong to the multicopter position controller (``fcu/control/mc/params.py``) and
-are read by name.
+are read by name. The stick-shaping parameters of the manual modes (:data:`MANUAL_PARAMS`) are
+PX4's ``mc_pos_control`` (MPC_*_EXPO, MPC_THR_CURVE) and ``mc_rate_control`` (MC_ACRO_*)
+parameters; they are declared here because the manual modes are computed in
+``fcu.navigation.tasks.manual``.
 """
 
 from fcu.params import param_float, param_int
+
+MANUAL_PARAMS = (
+    param_float("MPC_XY_MAN_EXPO", 0.6, 0.0, 1.0, "", "Manual position control stick exponential curve"),
+    param_float("MPC_Z_MAN_EXPO", 0.6, 0.0, 1.0, "", "Manual control stick vertical exponential curve"),
+    param_float("MPC_YAW_EXPO", 0.6, 0.0, 1.0, "", "Manual control stick yaw rotation exponential curve"),
+    param_int("MPC_THR_CURVE", 0, description="Thrust curve mapping in Stabilized Mode",
+              values=((0, "Rescale to hover thrust"), (1, "No rescale"))),
+    param_float("MC_ACRO_R_MAX", 720.0, 0.0, 1800.0, "deg/s", "Acro mode maximum roll rate"),
+    param_float("MC_ACRO_P_MAX", 720.0, 0.0, 1800.0, "deg/s", "Acro mode maximum pitch rate"),
+    param_float("MC_ACRO_Y_MAX", 540.0, 0.0, 1800.0, "deg/s", "Acro mode maximum yaw rate"),
+    param_float("MC_ACRO_EXPO", 0.69, 0.0, 1.0, "", "Acro mode roll, pitch expo factor"),
+    param_float("MC_ACRO_EXPO_Y", 0.69, 0.0, 1.0, "", "Acro mode yaw expo factor"),
+    param_float("MC_ACRO_SUPEXPO", 0.7, 0.0, 0.95, "", "Acro mode roll, pitch super expo factor"),
+    param_float("MC_ACRO_SUPEXPOY", 0.7, 0.0, 0.95, "", "Acro mode yaw super expo factor"),
+)
 
 PARAMS = (
     param_float("MIS_TAKEOFF_ALT", 2.5, 0.0, None, "m", "Default take-off altitude"),
@@ -44,4 +62,4 @@ PARAMS = (
             (90, "Only climb to RTL_DESCEND_ALT"),
         ),
     ),
-)
+) + MANUAL_PARAMS

@@ -22,6 +22,15 @@ MovingDiff, ManualControl::processInput):
   with ``sticks_moving`` = |filtered rate| of roll, pitch, yaw or throttle > COM_RC_STICK_OV/100
   per second; when it becomes invalid it publishes the invalid setpoint once and resets the
   filters.
+- Stick gestures (``processStickArming``, with MAN_ARM_GESTURE): throttle < -0.8 and yaw > 0.9
+  (arm) or yaw < -0.9 (disarm) with roll and pitch inside +-0.1, held for COM_RC_ARM_HYST ms,
+  give one ARM / DISARM action request (source stick gesture) when the hold completes.
+- Switches (only while the chosen source is RC): the first ``manual_control_switches`` after
+  RC was chosen requests the mode of its slot (COM_FLTMODEn); later, each change of the mode
+  slot, arm switch (ON arm / OFF disarm; with COM_ARM_SWISBTN a button: ON toggles), return /
+  loiter / offboard switch (ON that mode, OFF back to the slot's mode) and kill switch
+  (ON kill / OFF unkill) gives one action request. Collected in :attr:`ManualControl.actions`
+  as ``(action, source, nav_state)``.
 """
 
 from __future__ import annotations
@@ -30,6 +39,22 @@ import math
 from dataclasses import replace
 
 from fcu.msg.manual import SOURCE_MAVLINK_0, SOURCE_RC, SOURCE_UNKNOWN, ManualControlSetpoint
+from fcu.msg.rc import SWITCH_POS_OFF, SWITCH_POS_ON, ManualControlSwitches
+from fcu.msg.status import NavState
+from fcu.rc.actions import (
+    ACTION_ARM,
+    ACTION_DISARM,
+    ACTION_KILL,
+    ACTION_SWITCH_MODE,
+    ACTION_TOGGLE_ARMING,
+    ACTION_UNKILL,
+    FLTMODE_TO_NAV_STATE,
+    SOURCE_RC_BUTTON,
+    SOURCE_RC_MODE_SLOT,
+    SOURCE_RC_SWITCH,
+    SOURCE_STICK_GESTURE,
+)
+from fcu.rc.rc_update import Hysteresis
 
 MAVLINK_INSTANCES = 6
 _RC, _M1, _M2 = SOURCE_RC, SOURCE_MAVLINK_0, SOURCE_MAVLINK_0 + 1
@@ -141,7 +166,7 @@ class MovingDiff:
 
 
 class ManualControl:
-    """One ``manual_control`` processing step (``processInput``), minus switches and gestures.
+    """One ``manual_control`` processing step (``processInput``).
 
     Args:
         rc_in_mode, timeout_us: for the selector; stick_ov_pct: COM_RC_STICK_OV, % per second.
@@ -153,16 +178,34 @@ class ManualControl:
         self._diffs = (MovingDiff(), MovingDiff(), MovingDiff(), MovingDiff())
         self._last_loop_us = 0
         self._published_invalid_once = False
+        self.arm_gesture_enabled = True
+        self.arm_switch_is_button = False
+        self.fltmodes: tuple[int, ...] = (-1,) * 6
+        self._arm_hyst = Hysteresis(False, 0, 1_000_000)
+        self._disarm_hyst = Hysteresis(False, 0, 1_000_000)
+        self._prev_switches: ManualControlSwitches | None = None
+        self._last_slot_mode = -1
+        self.actions: list[tuple[int, int, int]] = []
+        """Action requests ``(action, source, nav_state)`` produced since last cleared."""
 
     def configure(self, rc_in_mode: int, timeout_us: int, stick_ov_pct: float) -> None:
         self.selector.rc_in_mode = int(rc_in_mode)
         self.selector.timeout_us = int(timeout_us)
         self.stick_ov_pct = float(stick_ov_pct)
 
-    def process(self, now_us: int,
-                samples: list[tuple[int, ManualControlSetpoint]]) -> ManualControlSetpoint | None:
-        """Run once with the new ``(instance, sample)`` pairs; returns the manual_control_setpoint
-        to publish, or None."""
+    def configure_switches(self, fltmodes: tuple[int, ...], arm_gesture: bool, arm_hyst_ms: int,
+                           arm_switch_is_button: bool) -> None:
+        """COM_FLTMODE1..6, MAN_ARM_GESTURE, COM_RC_ARM_HYST (ms), COM_ARM_SWISBTN."""
+        self.fltmodes = tuple(int(v) for v in fltmodes)
+        self.arm_gesture_enabled = bool(arm_gesture)
+        self.arm_switch_is_button = bool(arm_switch_is_button)
+        self._arm_hyst.time_from_false_us = self._disarm_hyst.time_from_false_us = int(arm_hyst_ms) * 1000
+
+    def process(self, now_us: int, samples: list[tuple[int, ManualControlSetpoint]],
+                switches: ManualControlSwitches | None = None) -> ManualControlSetpoint | None:
+        """Run once with the new ``(instance, sample)`` pairs and the new switch state (if any);
+        returns the manual_control_setpoint to publish, or None. Action requests are appended
+        to :attr:`actions`."""
         sel = self.selector
         sel.update_validity(now_us)
         for instance, sample in samples:
@@ -171,6 +214,7 @@ class ManualControl:
         out: ManualControlSetpoint | None = None
         if sp.valid:
             self._published_invalid_once = False
+            self._stick_arming(sp, now_us)
             dt_s = (now_us - self._last_loop_us) * 1e-6
             limit = 0.01 * self.stick_ov_pct
             r, p, y, t = self._diffs
@@ -178,6 +222,12 @@ class ManualControl:
             sp.sticks_moving = (abs(r.update(sp.roll, dt_s)) > limit or abs(p.update(sp.pitch, dt_s)) > limit
                                 or abs(y.update(sp.yaw, dt_s)) > limit
                                 or abs(t.update(sp.throttle, dt_s)) > limit)
+            if switches is not None:
+                if sp.data_source == SOURCE_RC:
+                    self._switches(switches)
+                else:
+                    self._prev_switches = None
+                    self._last_slot_mode = -1
             sp.timestamp_us = now_us
             out = replace(sp)
         else:
@@ -188,3 +238,57 @@ class ManualControl:
                 d.reset()
         self._last_loop_us = now_us
         return out
+
+    def _stick_arming(self, sp: ManualControlSetpoint, now_us: int) -> None:
+        centred = abs(sp.pitch) < 0.1 and abs(sp.roll) < 0.1
+        low = sp.throttle < -0.8
+        was = self._arm_hyst.state
+        if self._arm_hyst.set_state_and_update(low and sp.yaw > 0.9 and centred, now_us) and not was \
+                and self.arm_gesture_enabled:
+            self.actions.append((ACTION_ARM, SOURCE_STICK_GESTURE, 0))
+        was = self._disarm_hyst.state
+        if self._disarm_hyst.set_state_and_update(low and sp.yaw < -0.9 and centred, now_us) and not was \
+                and self.arm_gesture_enabled:
+            self.actions.append((ACTION_DISARM, SOURCE_STICK_GESTURE, 0))
+
+    def _slot_mode(self, slot: int) -> int:
+        if 1 <= slot <= 6:
+            return FLTMODE_TO_NAV_STATE.get(self.fltmodes[slot - 1], -1)
+        return -1
+
+    def _request_mode(self, nav_state: int, source: int) -> None:
+        if nav_state >= 0:
+            self.actions.append((ACTION_SWITCH_MODE, source, int(nav_state)))
+
+    def _switches(self, s: ManualControlSwitches) -> None:
+        prev = self._prev_switches
+        self._prev_switches = s
+        if prev is None:
+            self._last_slot_mode = self._slot_mode(s.mode_slot)
+            self._request_mode(self._last_slot_mode, SOURCE_RC_MODE_SLOT)
+            return
+        act = self.actions
+        if s.mode_slot != prev.mode_slot:
+            self._last_slot_mode = self._slot_mode(s.mode_slot)
+            self._request_mode(self._last_slot_mode, SOURCE_RC_MODE_SLOT)
+        if s.arm_switch != prev.arm_switch:
+            if self.arm_switch_is_button:
+                if s.arm_switch == SWITCH_POS_ON:
+                    act.append((ACTION_TOGGLE_ARMING, SOURCE_RC_BUTTON, 0))
+            elif s.arm_switch == SWITCH_POS_ON:
+                act.append((ACTION_ARM, SOURCE_RC_SWITCH, 0))
+            elif s.arm_switch == SWITCH_POS_OFF:
+                act.append((ACTION_DISARM, SOURCE_RC_SWITCH, 0))
+        for now_pos, before, mode in ((s.return_switch, prev.return_switch, NavState.AUTO_RTL),
+                                      (s.loiter_switch, prev.loiter_switch, NavState.AUTO_LOITER),
+                                      (s.offboard_switch, prev.offboard_switch, NavState.OFFBOARD)):
+            if now_pos != before:
+                if now_pos == SWITCH_POS_ON:
+                    self._request_mode(mode, SOURCE_RC_SWITCH)
+                elif now_pos == SWITCH_POS_OFF:
+                    self._request_mode(self._last_slot_mode, SOURCE_RC_SWITCH)
+        if s.kill_switch != prev.kill_switch:
+            if s.kill_switch == SWITCH_POS_ON:
+                act.append((ACTION_KILL, SOURCE_RC_SWITCH, 0))
+            elif s.kill_switch == SWITCH_POS_OFF:
+                act.append((ACTION_UNKILL, SOURCE_RC_SWITCH, 0))

@@ -10,7 +10,7 @@ v1.14-v1.16). Set them to 0 to match PX4 main.
 
 from __future__ import annotations
 
-from fcu.params import ParamDef, param_float, param_int
+from fcu.params import ParamDef, param_bool, param_float, param_int
 
 _CHANNEL_VALUES = ((0, "Unassigned"),) + tuple((i, f"Channel {i}") for i in range(1, 19))
 _FLTMODE_VALUES = ((-1, "Unassigned"), (0, "Manual"), (1, "Altitude"), (2, "Position"), (3, "Mission"),
@@ -65,4 +65,5 @@ PARAMS: tuple[ParamDef, ...] = (
     _threshold("RC_GEAR_TH", "Threshold for the landing gear switch"),
     *(param_int(f"COM_FLTMODE{i}", -1, -1, 13, "", f"Mode slot {i}", values=_FLTMODE_VALUES)
       for i in range(1, 7)),
+    param_bool("MAN_ARM_GESTURE", True, "Enable arm/disarm stick gesture"),
 )

@@ -5,11 +5,12 @@ from fcu.navigation.tasks.base import FlightTask, TaskState
 from fcu.navigation.tasks.descend import Descend
 from fcu.navigation.tasks.land import AutoLand
 from fcu.navigation.tasks.loiter import AutoLoiter
-from fcu.navigation.tasks.manual import ManualAltitude, ManualPosition, Stabilized
+from fcu.navigation.tasks.manual import Acro, ManualAltitude, ManualPosition, Stabilized
 from fcu.navigation.tasks.rtl import AutoRtl, RtlPhase
 from fcu.navigation.tasks.takeoff import AutoTakeoff
 
 __all__ = [
+    "Acro",
     "AutoLand",
     "AutoLoiter",
     "AutoRtl",

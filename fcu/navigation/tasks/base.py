@@ -34,8 +34,21 @@ MPC_DEFAULTS: dict[str, float] = {
     "MPC_THR_HOVER": 0.5,
     "MPC_MAN_TILT_MAX": 35.0,
     "MPC_ACC_HOR": 3.0,
+    "MPC_MANTHR_MIN": 0.08,
+    "MPC_THR_MAX": 1.0,
+    "MPC_XY_MAN_EXPO": 0.6,
+    "MPC_Z_MAN_EXPO": 0.6,
+    "MPC_YAW_EXPO": 0.6,
+    "MPC_THR_CURVE": 0,
+    "MC_ACRO_R_MAX": 720.0,
+    "MC_ACRO_P_MAX": 720.0,
+    "MC_ACRO_Y_MAX": 540.0,
+    "MC_ACRO_EXPO": 0.69,
+    "MC_ACRO_EXPO_Y": 0.69,
+    "MC_ACRO_SUPEXPO": 0.7,
+    "MC_ACRO_SUPEXPOY": 0.7,
 }
-"""Fallbacks for controller parameters not declared by ``fcu/control/mc/params.py``."""
+"""Fallbacks for controller parameters when a store lacks them (unit tests with a bare lookup)."""
 
 
 @dataclass(slots=True)

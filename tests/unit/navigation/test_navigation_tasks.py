@@ -1,14 +1,18 @@
 import math
 
+import pytest
+
 from fcu.msg import ManualControlSetpoint, NavState, TrajectorySetpoint, VehicleLocalPosition
 from fcu.msg import topics as t
 from fcu.msg.manual import SOURCE_MAVLINK_0
 from fcu.navigation.tasks import AutoLand, AutoLoiter, Descend, ManualPosition, TaskState
+from fcu.navigation.tasks.base import MPC_DEFAULTS
 from fcu.navigation.tasks.land import land_speed
 from fcu.navigation.tasks.rtl import return_height
 from fcu.navigation.tasks.takeoff import AutoTakeoff
 
 P = {
+    **MPC_DEFAULTS,
     "MIS_TAKEOFF_ALT": 2.5,
     "NAV_MC_ALT_RAD": 0.8,
     "MPC_TKO_SPEED": 1.5,
@@ -65,8 +69,49 @@ def test_position_hold_without_sticks_and_stick_velocity():
     m = ManualControlSetpoint(0, valid=True, data_source=SOURCE_MAVLINK_0, pitch=1.0, throttle=0.0)
     sp = task.update(40_000, state(1.0, 2.0, -5.0, heading=math.pi / 2, manual=m))
     assert math.isnan(sp.position_ned[0])
-    assert abs(sp.velocity_ned[0]) < 1e-9 and abs(sp.velocity_ned[1] - 10.0) < 1e-9  # forward = east
+    # forward = east, slewed at MPC_ACC_HOR 3 m/s² over the 20 ms step, with that as feed-forward
+    assert abs(sp.velocity_ned[0]) < 1e-9 and abs(sp.velocity_ned[1] - 0.06) < 1e-9
+    assert abs(sp.acceleration_ned[1] - 3.0) < 1e-6
     assert sp.position_ned[2] == -5.0
+    t = 40_000
+    for _ in range(200):
+        t += 20_000
+        sp = task.update(t, state(1.0, 2.0, -5.0, heading=math.pi / 2, manual=m))
+    assert abs(sp.velocity_ned[1] - 10.0) < 1e-9 and sp.acceleration_ned[1] == 0.0  # MPC_VEL_MANUAL
+    # sticks released: brakes at MPC_ACC_HOR, then locks the position where it is then
+    m0 = ManualControlSetpoint(0, valid=True, data_source=SOURCE_MAVLINK_0, throttle=0.0)
+    for _ in range(170):
+        t += 20_000
+        sp = task.update(t, state(1.0, 30.0, -5.0, heading=math.pi / 2, manual=m0))
+        assert sp.velocity_ned[1] >= 0.0
+    assert sp.position_ned[:2] == (1.0, 30.0) and sp.velocity_ned[:2] == (0.0, 0.0)
+
+
+def test_acro_rates_and_stabilized_attitude_from_sticks():
+    from fcu.navigation.tasks.manual import Acro, Stabilized, superexpo, throttle_curve
+
+    assert superexpo(1.0, 0.69, 0.7) == 1.0 and superexpo(0.0, 0.69, 0.7) == 0.0
+    assert abs(superexpo(0.5, 0.69, 0.7) - (0.31 * 0.5 + 0.69 * 0.125) * 0.3 / 0.65) < 1e-12
+    m = ManualControlSetpoint(0, valid=True, data_source=SOURCE_MAVLINK_0, roll=1.0, pitch=1.0, yaw=-1.0,
+                              throttle=0.0)
+    sp = Acro().update(0, state(manual=m))
+    assert (math.degrees(sp.roll), math.degrees(sp.pitch), math.degrees(sp.yaw)) == pytest.approx(
+        (720.0, -720.0, -540.0))
+    assert sp.thrust_body == (0.0, 0.0, -0.5)
+    # Stabilized thrust curve: (-1, MPC_MANTHR_MIN) (0, hover) (1, MPC_THR_MAX); 0 minimum landed
+    assert throttle_curve(-1.0, state()) == pytest.approx(0.08)
+    assert throttle_curve(0.0, state()) == pytest.approx(0.5)
+    assert throttle_curve(1.0, state()) == pytest.approx(1.0)
+    assert throttle_curve(-1.0, state(landed=True)) == 0.0
+    task = Stabilized()
+    task.activate(0, state(heading=1.0))
+    m = ManualControlSetpoint(0, valid=True, data_source=SOURCE_MAVLINK_0, roll=1.0, throttle=0.0)
+    sp = task.update(20_000, state(heading=1.0, manual=m))
+    w, x, y, z = sp.q_d
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    assert math.degrees(roll) == pytest.approx(35.0) and yaw == pytest.approx(1.0)
+    assert sp.thrust_body == (0.0, 0.0, pytest.approx(-0.5))
 
 
 def test_land_and_descend_setpoints():
