@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+from fcu.hysteresis import Hysteresis
 from fcu.msg.manual import SOURCE_MAVLINK_0, SOURCE_RC, SOURCE_UNKNOWN, ManualControlSetpoint
 from fcu.msg.rc import SWITCH_POS_OFF, SWITCH_POS_ON, ManualControlSwitches
 from fcu.msg.status import NavState
@@ -54,7 +55,6 @@ from fcu.rc.actions import (
     SOURCE_RC_SWITCH,
     SOURCE_STICK_GESTURE,
 )
-from fcu.rc.rc_update import Hysteresis
 
 MAVLINK_INSTANCES = 6
 _RC, _M1, _M2 = SOURCE_RC, SOURCE_MAVLINK_0, SOURCE_MAVLINK_0 + 1
@@ -181,8 +181,8 @@ class ManualControl:
         self.arm_gesture_enabled = True
         self.arm_switch_is_button = False
         self.fltmodes: tuple[int, ...] = (-1,) * 6
-        self._arm_hyst = Hysteresis(False, 0, 1_000_000)
-        self._disarm_hyst = Hysteresis(False, 0, 1_000_000)
+        self._arm_hyst = Hysteresis(False, time_from_false_us=1_000_000)
+        self._disarm_hyst = Hysteresis(False, time_from_false_us=1_000_000)
         self._prev_switches: ManualControlSwitches | None = None
         self._last_slot_mode = -1
         self.actions: list[tuple[int, int, int]] = []

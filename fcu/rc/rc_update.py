@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from fcu.hysteresis import Hysteresis
 from fcu.msg.manual import SOURCE_RC, ManualControlSetpoint
 from fcu.msg.rc import (
     MODE_SLOT_NONE,
@@ -50,33 +51,6 @@ _SWITCHES = (("return_switch", "RC_MAP_RETURN_SW", "RC_RETURN_TH"),
              ("arm_switch", "RC_MAP_ARM_SW", "RC_ARMSWITCH_TH"),
              ("transition_switch", "RC_MAP_TRANS_SW", "RC_TRANS_TH"),
              ("gear_switch", "RC_MAP_GEAR_SW", "RC_GEAR_TH"))
-
-
-class Hysteresis:
-    """PX4 ``systemlib::Hysteresis``: a state that changes only after the requested state has
-    been held for the configured time (per direction), evaluated at each update."""
-
-    __slots__ = ("state", "_requested", "_since_us", "time_from_true_us", "time_from_false_us")
-
-    def __init__(self, initial: bool, time_from_true_us: int = 0, time_from_false_us: int = 0) -> None:
-        self.state = initial
-        self._requested = initial
-        self._since_us = 0
-        self.time_from_true_us = time_from_true_us
-        self.time_from_false_us = time_from_false_us
-
-    def set_state_and_update(self, new_state: bool, now_us: int) -> bool:
-        if new_state != self.state:
-            if new_state != self._requested:
-                self._requested = new_state
-                self._since_us = now_us
-        else:
-            self._requested = self.state
-        if self._requested != self.state:
-            hold = self.time_from_true_us if self.state else self.time_from_false_us
-            if now_us - self._since_us >= hold:
-                self.state = self._requested
-        return self.state
 
 
 def interpolate_nxy(value: float, xs: tuple[float, ...], ys: tuple[float, ...]) -> float:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 from rc_helpers import CALIBRATED, make_params
 
+from fcu.hysteresis import Hysteresis
 from fcu.msg.manual import SOURCE_RC
 from fcu.msg.rc import (
     RC_INPUT_SOURCE_MAVLINK,
@@ -14,7 +15,7 @@ from fcu.msg.rc import (
     SWITCH_POS_ON,
     InputRc,
 )
-from fcu.rc.rc_update import Hysteresis, RcUpdate, interpolate_nxy
+from fcu.rc.rc_update import RcUpdate, interpolate_nxy
 
 PERIOD = 10_000
 
