@@ -20,7 +20,9 @@ UAVCAN_NODE_ID), ``bitrate=`` (default UAVCAN_BITRATE; ignored by socketcan, whi
 ``watchdog_ms=1..50``, ``fast=0`` (use dronecan's generic encoder instead of the hand-packed
 RawCommand), ``tty_baudrate=`` and ``sleep_after_open=`` s (slcan; python-can waits 2 s after
 opening by default, for adapters that reset), ``port=`` (udp_multicast).
-Rates are measured on the command timestamps (emulator time), so lockstep runs are exact.
+Rates are measured on the command timestamps (emulator time), so lockstep runs are exact; the
+cap keeps a fixed grid of its period and tolerates 1/8 period of scheduling jitter, so a real-time
+loop running at the capped rate is not halved by jitter.
 """
 
 from __future__ import annotations
@@ -102,8 +104,7 @@ class DroneCanOutput(OutputDriver):
         self.servo_period_us = round(1e6 / servo_rate_hz)
         self.fast_path = fast_path
         self._tid: dict[int, int] = {}
-        self._last_esc_us: int | None = None
-        self._last_servo_us: int | None = None
+        self._due_us: dict[str, int | None] = {"esc": None, "servo": None}
         self._last_status_us: int | None = None
         self._forced = False
         self.frames_sent = 0
@@ -176,21 +177,29 @@ class DroneCanOutput(OutputDriver):
         self._n_ec = self.configs["UAVCAN_EC"].highest_enabled() + 1
         self._n_sv = self.configs["UAVCAN_SV"].highest_enabled() + 1
 
+    def _due(self, now: int, stream: str) -> bool:
+        """Rate cap on a fixed grid of the stream's period: due once ``now`` is within 1/8 period
+        of the next grid point (scheduling jitter), so the average rate is exact."""
+        period = self.esc_period_us if stream == "esc" else self.servo_period_us
+        due = self._due_us[stream]
+        if due is not None and now < due - (period >> 3):
+            return False
+        base = due if due is not None and now - due < period else now
+        self._due_us[stream] = base + period
+        return True
+
     def _write(self, values: dict[str, tuple[float, ...]], cmd: OutputCommand) -> None:
         now = cmd.timestamp_us
         forced = self._forced
         n = self._n_ec
-        if n > 0 and (forced or self._last_esc_us is None or now - self._last_esc_us >= self.esc_period_us):
-            self._last_esc_us = now
+        if n > 0 and (forced or self._due(now, "esc")):
             if cmd.stop_by_group.get("UAVCAN_EC", cmd.stop_motors):
                 cmds = [0] * n
             else:
                 cmds = [int(math.floor(v + 0.5)) for v in values["UAVCAN_EC"][:n]]
             self.send_raw_command(cmds)
         m = self._n_sv
-        last_sv = self._last_servo_us
-        if m > 0 and (forced or last_sv is None or now - last_sv >= self.servo_period_us):
-            self._last_servo_us = now
+        if m > 0 and (forced or self._due(now, "servo")):
             msg = _UAVCAN.equipment.actuator.ArrayCommand()
             for i, v in enumerate(values["UAVCAN_SV"][:m]):
                 c = _UAVCAN.equipment.actuator.Command()

@@ -35,8 +35,9 @@ CMD_MISSION_START = 300
 CMD_COMPONENT_ARM_DISARM = 400
 CMD_RUN_PREARM_CHECKS = 401
 
-ANSWERED_BY_MAVLINK: frozenset[int] = frozenset({512, 511, 510, 520, 519, 410, 528, 525})
-"""Commands the MAVLink module answers itself; never ACKed by the commander."""
+ANSWERED_BY_MAVLINK: frozenset[int] = frozenset({512, 511, 510, 520, 519, 410, 528, 525, 187})
+"""Commands the MAVLink module answers itself, or other modules handle (187 DO_SET_ACTUATOR: the
+output module, unACKed as in PX4); never ACKed by the commander."""
 
 FORCE_MAGIC = 21196
 COMP_ID_MISSIONPLANNER = 190

@@ -11,7 +11,9 @@ Topics read: ``vehicle_status``, ``vehicle_attitude``, ``vehicle_local_position`
 
 Answered here (COMMAND_ACK on the receiving link): REQUEST_MESSAGE, SET/GET_MESSAGE_INTERVAL,
 REQUEST_AUTOPILOT_CAPABILITIES, REQUEST_PROTOCOL_VERSION, GET_HOME_POSITION,
-REQUEST_FLIGHT_INFORMATION, REQUEST_STORAGE_INFORMATION, INJECT_FAILURE (DENIED); the parameter
+REQUEST_FLIGHT_INFORMATION, REQUEST_STORAGE_INFORMATION, INJECT_FAILURE (DENIED),
+ACTUATOR_TEST and DO_MOTOR_TEST (decided by :mod:`fcu.commander.actuator_test` as PX4's
+commander does, publishing ``actuator_test``; the commander has no output to publish it on); the parameter
 protocol; TIMESYNC requests (tc1 = 0: answered with tc1 = our time in ns, ts1 echoed);
 PING requests (target 0/0: echoed back to the sender). Malformed input is counted per link and
 never raises.
@@ -34,6 +36,8 @@ from collections.abc import Callable, Sequence
 from pymavlink.dialects.v20 import common as mavlink2
 
 from fcu.bus import Bus
+from fcu.commander.actuator_test import CMD_ACTUATOR_TEST, CMD_DO_MOTOR_TEST
+from fcu.commander.actuator_test import HANDLERS as ACTUATOR_TEST_HANDLERS
 from fcu.mavlink import param_protocol as pp
 from fcu.mavlink.link import MavlinkLink
 from fcu.mavlink.setpoints import (
@@ -152,6 +156,8 @@ class MavlinkReceiver:
             CMD_SET_MESSAGE_INTERVAL: self._cmd_set_message_interval,
             CMD_GET_MESSAGE_INTERVAL: self._cmd_get_message_interval,
             CMD_INJECT_FAILURE: self._cmd_inject_failure,
+            CMD_ACTUATOR_TEST: self._cmd_actuator_test,
+            CMD_DO_MOTOR_TEST: self._cmd_actuator_test,
         }
         for command in LEGACY_REQUESTS:
             self._local_commands[command] = self._cmd_legacy_request
@@ -478,6 +484,15 @@ class MavlinkReceiver:
             self.bus.publish(topics.vehicle_command, cmd)
             return None
         return VehicleCmdResult.DENIED
+
+    def _cmd_actuator_test(self, link: MavlinkLink, cmd: VehicleCommand, now_us: int) -> int:
+        st = self.bus.latest(topics.vehicle_status)
+        armed = st is not None and st.armed
+        enabled = int(self.params["COM_MOT_TEST_EN"]) if "COM_MOT_TEST_EN" in self.params else 1
+        result, msg = ACTUATOR_TEST_HANDLERS[cmd.command](cmd, now_us, armed, enabled)
+        if msg is not None:
+            self.bus.publish(topics.actuator_test, msg)
+        return result
 
     # --- setpoints ------------------------------------------------------------------------
 

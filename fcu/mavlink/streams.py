@@ -17,7 +17,7 @@ from pymavlink.dialects.v20 import common as mavlink2
 
 from fcu.bus import Bus, Topic
 from fcu.mavlink.modes import AUTO_NAV_STATES, custom_mode_of
-from fcu.mavlink.wire import PROTOCOL_VERSION, MessageSpec, spec
+from fcu.mavlink.wire import ESC_INFO, ESC_STATUS, PROTOCOL_VERSION, MessageSpec, spec
 from fcu.msg import topics
 from fcu.msg.status import ArmingState, NavState
 from fcu.params import Parameters
@@ -36,6 +36,9 @@ SENSOR_Z_ALTITUDE_CONTROL, SENSOR_XY_POSITION_CONTROL, SENSOR_MOTOR_OUTPUTS = 0x
 SENSOR_AHRS, SENSOR_BATTERY, SENSOR_PREARM_CHECK = 0x200000, 0x2000000, 0x10000000
 
 PWM_DISARMED_US, PWM_MIN_US, PWM_MAX_US = 900, 1000, 2000
+"""SITL's pwm_out_sim values (its disarmed/min/max "magic" constants 900/1000/2000): used for
+SERVO_OUTPUT_RAW when no output driver publishes ``actuator_outputs``."""
+INT16_MAX = 32767
 
 PROFILE_RATES_HZ: dict[str, dict[str, float]] = {
     "normal": {
@@ -43,7 +46,7 @@ PROFILE_RATES_HZ: dict[str, dict[str, float]] = {
         "ATTITUDE_TARGET": 2.0, "LOCAL_POSITION_NED": 1.0, "GLOBAL_POSITION_INT": 5.0,
         "GPS_RAW_INT": 1.0, "GPS_GLOBAL_ORIGIN": 0.1, "BATTERY_STATUS": 0.5, "VFR_HUD": 4.0,
         "ALTITUDE": 1.0, "POSITION_TARGET_LOCAL_NED": 1.5, "SERVO_OUTPUT_RAW": 1.0,
-        "RC_CHANNELS": 5.0,
+        "RC_CHANNELS": 5.0, "ESC_INFO": 1.0, "ESC_STATUS": 1.0,
     },
     "onboard": {
         "SYS_STATUS": 5.0, "EXTENDED_SYS_STATE": 5.0, "HOME_POSITION": 0.5, "ATTITUDE": 100.0,
@@ -51,6 +54,7 @@ PROFILE_RATES_HZ: dict[str, dict[str, float]] = {
         "GLOBAL_POSITION_INT": 50.0, "GPS_RAW_INT": GPS_RATE_HZ, "GPS_GLOBAL_ORIGIN": 1.0,
         "BATTERY_STATUS": 0.5, "VFR_HUD": 10.0, "ALTITUDE": 10.0, "POSITION_TARGET_LOCAL_NED": 10.0,
         "SERVO_OUTPUT_RAW": 10.0, "TIMESYNC": 10.0, "SYSTEM_TIME": 1.0, "RC_CHANNELS": 20.0,
+        "ESC_INFO": 10.0, "ESC_STATUS": 10.0,
     },
 }
 """PX4's default stream rates (``mavlink_main.cpp`` configure_streams_to_default), Hz.
@@ -108,8 +112,10 @@ STREAMS: dict[str, StreamDef] = {s.name: s for s in (
     StreamDef("ALTITUDE", M.MAVLINK_MSG_ID_ALTITUDE, "altitude"),
     StreamDef("POSITION_TARGET_LOCAL_NED", M.MAVLINK_MSG_ID_POSITION_TARGET_LOCAL_NED,
               "position_target_local_ned", topics.vehicle_local_position_setpoint),
-    StreamDef("SERVO_OUTPUT_RAW", M.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, "servo_output_raw",
-              topics.actuator_motors),
+    StreamDef("SERVO_OUTPUT_RAW", M.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, "servo_output_raw"),
+    StreamDef("ACTUATOR_OUTPUT_STATUS", M.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS, "actuator_output_status"),
+    StreamDef("ESC_INFO", ESC_INFO.msg_id, "esc_info", topics.esc_status),
+    StreamDef("ESC_STATUS", ESC_STATUS.msg_id, "esc_status", topics.esc_status),
     StreamDef("RC_CHANNELS", M.MAVLINK_MSG_ID_RC_CHANNELS, "rc_channels", topics.rc_channels),
     StreamDef("TIMESYNC", M.MAVLINK_MSG_ID_TIMESYNC, "timesync"),
     StreamDef("SYSTEM_TIME", M.MAVLINK_MSG_ID_SYSTEM_TIME, "system_time"),
@@ -119,6 +125,15 @@ STREAMS: dict[str, StreamDef] = {s.name: s for s in (
 STREAMS_BY_ID: dict[int, StreamDef] = {s.msg_id: s for s in STREAMS.values()}
 
 _INT32_MAX = 2**31 - 1
+
+
+def _cdeg(celsius: float) -> int:
+    """°C → int16 centi-°C, truncated (PX4 ``static_cast<int16_t>(t * 100.f)``); NaN → INT16_MAX."""
+    v = celsius * 100.0
+    if v - v != 0.0:
+        return INT16_MAX
+    v = int(v)
+    return -32768 if v < -32768 else INT16_MAX - 1 if v >= INT16_MAX else v
 
 
 def _i(value: float, lo: int, hi: int, bad: int = 0) -> int:
@@ -145,6 +160,7 @@ _VFR_HUD = spec("VFR_HUD")
 _ALTITUDE = spec("ALTITUDE")
 _POSITION_TARGET_LOCAL_NED = spec("POSITION_TARGET_LOCAL_NED")
 _SERVO_OUTPUT_RAW = spec("SERVO_OUTPUT_RAW")
+_ACTUATOR_OUTPUT_STATUS = spec("ACTUATOR_OUTPUT_STATUS")
 _RC_CHANNELS = spec("RC_CHANNELS")
 _TIMESYNC = spec("TIMESYNC")
 _SYSTEM_TIME = spec("SYSTEM_TIME")
@@ -188,6 +204,8 @@ class StreamEncoder:
         self._methods: dict[str, Callable[[int], bytes | None]] = {
             s.name: getattr(self, s.encoder) for s in STREAMS.values()}
         self._methods["HEARTBEAT"] = self.heartbeat
+        self._outputs_sub = bus.subscribe(topics.actuator_outputs)
+        self._outputs_by_group: dict[str, object] = {}
 
     def _refresh(self) -> None:
         if self.params.generation != self._param_gen:
@@ -448,8 +466,29 @@ class StreamEncoder:
         return _POSITION_TARGET_LOCAL_NED.pack((sp.timestamp_us // 1000) & 0xFFFFFFFF, *vals, sp.yaw,
                                                sp.yawspeed, mask, M.MAV_FRAME_LOCAL_NED)
 
+    def _primary_outputs(self):
+        """The ``actuator_outputs`` SERVO_OUTPUT_RAW port 0 shows (PX4: instance 0): the PWM_MAIN
+        group if a driver drives it, else the first group published; None without outputs."""
+        sub = self._outputs_sub
+        groups = self._outputs_by_group
+        if sub.updated():
+            while (o := sub.update()) is not None:
+                groups[o.group] = o
+        if not groups:
+            return None
+        return groups.get("PWM_MAIN") or next(iter(groups.values()))
+
     def servo_output_raw(self, now_us: int) -> bytes | None:
-        """actuator_motors scaled to PWM: [0, 1] -> 1000..2000 µs, NaN (disarmed) -> 900."""
+        """Port 0: the raw output values of the primary output group (PWM µs, DroneCAN raw
+        command, ...; see :meth:`_primary_outputs`) rounded half up as the drivers put them on the wire
+        (PX4 v1.14's output_limit rounds the same way), 0 beyond ``noutputs``. With no output driver
+        it reflects the motors as PX4 SITL's pwm_out_sim does: actuator_motors [0, 1] →
+        1000..2000 µs, NaN / negative (stopped) → 900 (pwm_out_sim's disarmed value)."""
+        outs = self._primary_outputs()
+        if outs is not None:
+            n = min(16, int(outs.noutputs))
+            vals = [_i((v + 0.5) // 1.0, 0, 65535) for v in outs.output[:n]] + [0] * (16 - n)
+            return _SERVO_OUTPUT_RAW.pack(outs.timestamp_us & 0xFFFFFFFF, *vals[:8], 0, *vals[8:])
         motors = self.bus.latest(topics.actuator_motors)
         if motors is None:
             return None
@@ -459,6 +498,51 @@ class StreamEncoder:
                        else _i(PWM_MIN_US + (PWM_MAX_US - PWM_MIN_US) * (c if c < 1.0 else 1.0), 0, 65535))
         out.extend([0] * (16 - len(out)))
         return _SERVO_OUTPUT_RAW.pack(motors.timestamp_us & 0xFFFFFFFF, *out[:8], 0, *out[8:])
+
+    def actuator_output_status(self, now_us: int) -> bytes | None:
+        """The primary output group's values (as SERVO_OUTPUT_RAW, unrounded); ``active`` =
+        ``noutputs`` (PX4 ``ACTUATOR_OUTPUT_STATUS.hpp`` sends the count, not the bitmask the
+        MAVLink spec describes); nothing without an output driver."""
+        outs = self._primary_outputs()
+        if outs is None:
+            return None
+        n = min(16, int(outs.noutputs))
+        vals = tuple(float(v) for v in outs.output[:n]) + (0.0,) * (32 - n)
+        return _ACTUATOR_OUTPUT_STATUS.pack(outs.timestamp_us, n, *vals)
+
+    def _esc_batch(self) -> tuple | None:
+        st = self.bus.latest(topics.esc_status)
+        if st is None:
+            return None
+        reports = tuple(st.esc[:4])
+        return st, reports + (None,) * (4 - len(reports))
+
+    def esc_info(self, now_us: int) -> bytes | None:
+        """ESC_INFO for ESCs 0..3 from esc_status (PX4 ``ESC_INFO.hpp``): counter, count,
+        connection type, online bitmask, failure flags, error counts, temperature in cdegC
+        (truncated as PX4's cast; NaN → INT16_MAX, the spec's "unknown"). PX4 sends one message
+        per batch of 4 ESCs; here only the first batch (ESCs 0..3) is sent."""
+        batch = self._esc_batch()
+        if batch is None:
+            return None
+        st, reps = batch
+        fails = tuple(r.failures & 0xFFFF if r is not None else 0 for r in reps)
+        errors = tuple(r.esc_errorcount & 0xFFFFFFFF if r is not None else 0 for r in reps)
+        temps = tuple(_cdeg(r.esc_temperature) if r is not None else INT16_MAX for r in reps)
+        return ESC_INFO.pack(st.timestamp_us, *errors, st.counter & 0xFFFF, *fails, *temps, 0,
+                             min(255, st.esc_count), st.esc_connectiontype & 0xFF, st.esc_online_flags & 0xFF)
+
+    def esc_status(self, now_us: int) -> bytes | None:
+        """ESC_STATUS for ESCs 0..3 from esc_status (PX4 ``ESC_STATUS.hpp``): rpm, voltage,
+        current (NaN when the ESC does not report them)."""
+        batch = self._esc_batch()
+        if batch is None:
+            return None
+        st, reps = batch
+        rpm = tuple(_i(r.esc_rpm, -_INT32_MAX, _INT32_MAX) if r is not None else 0 for r in reps)
+        volt = tuple(r.esc_voltage if r is not None else 0.0 for r in reps)
+        amp = tuple(r.esc_current if r is not None else 0.0 for r in reps)
+        return ESC_STATUS.pack(st.timestamp_us, *rpm, *volt, *amp, 0)
 
     def rc_channels(self, now_us: int) -> bytes | None:
         """rc_channels' raw µs values (UINT16_MAX beyond channel_count), chancount, rssi

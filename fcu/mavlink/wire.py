@@ -72,8 +72,11 @@ def frame(mav: mavlink2.MAVLink, spec: MessageSpec, payload: bytes) -> bytes:
 
 
 def spec(name: str) -> MessageSpec:
-    """The spec of a common-dialect message by MAVLink name (``"ATTITUDE"``); KeyError if
-    pymavlink's dialect does not have it."""
+    """The spec of a common-dialect message by MAVLink name (``"ATTITUDE"``): pymavlink's, or
+    one of :data:`EXTRA_SPECS` that pymavlink lacks; KeyError if neither has it."""
+    extra = EXTRA_SPECS.get(name)
+    if extra is not None:
+        return extra
     cls = getattr(mavlink2, f"MAVLink_{name.lower()}_message", None)
     if cls is None:
         raise KeyError(name)
@@ -82,3 +85,17 @@ def spec(name: str) -> MessageSpec:
 
 PROTOCOL_VERSION = MessageSpec(300, "PROTOCOL_VERSION", 217, "<HHH8s8s")
 """PROTOCOL_VERSION (id 300) is missing from pymavlink's common dialect."""
+
+ESC_INFO = MessageSpec(290, "ESC_INFO", 251, "<Q4IH4H4hBBBB")
+"""ESC_INFO (id 290; not in pymavlink 2.4.50). Wire order (mavgen: by type size, stable):
+time_usec u64, error_count u32[4], counter u16, failure_flags u16[4], temperature i16[4] (cdegC,
+INT16_MAX = unknown), index u8, count u8, connection_type u8, info u8 (online bitmask). 46 bytes.
+Definition and CRC_EXTRA from MAVLink ``common.xml``; ``fcu/mavlink/esc_messages.xml`` holds the
+same definition for mavgen (the tests recompute CRC_EXTRA from it)."""
+
+ESC_STATUS = MessageSpec(291, "ESC_STATUS", 10, "<Q4i4f4fB")
+"""ESC_STATUS (id 291; not in pymavlink 2.4.50). Wire order: time_usec u64, rpm i32[4],
+voltage f32[4] (V), current f32[4] (A), index u8. 57 bytes."""
+
+EXTRA_SPECS: dict[str, MessageSpec] = {s.name: s for s in (PROTOCOL_VERSION, ESC_INFO, ESC_STATUS)}
+"""Messages PX4 sends that pymavlink's common dialect lacks, by name."""

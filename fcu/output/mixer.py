@@ -23,6 +23,8 @@ FUNC_MOTOR1 = 101
 FUNC_MOTOR_MAX = 112
 FUNC_SERVO1 = 201
 FUNC_SERVO_MAX = 215
+FUNC_ACTUATOR_SET1 = 301
+FUNC_ACTUATOR_SET_MAX = 306
 FUNC_PARACHUTE = 401
 
 UAVCAN_ESC_DISARMED = 65535.0
@@ -248,8 +250,12 @@ class OutputMixer:
         return tuple(out)
 
     def function_values(self, motors: Sequence[float] | None, reversible_flags: int,
-                        servos: Sequence[float] | None, arm: ArmState) -> list[float]:
-        """Normalised value per channel in [-1, 1] before limits (NaN = disarmed/stopped)."""
+                        servos: Sequence[float] | None, arm: ArmState,
+                        actuator_set: Sequence[float] = ()) -> list[float]:
+        """Normalised value per channel in [-1, 1] before limits (NaN = disarmed/stopped).
+
+        ``actuator_set``: the six "Offboard Actuator Set" values (functions 301..306) from the
+        last MAV_CMD_DO_SET_ACTUATOR with index 0 (NaN = not set)."""
         cfg = self.config
         out: list[float] = []
         armed, prearmed = arm.armed, arm.prearmed
@@ -275,15 +281,20 @@ class OutputMixer:
                 out.append(-1.0)
             elif f == FUNC_CONSTANT_MAX:
                 out.append(1.0)
+            elif FUNC_ACTUATOR_SET1 <= f <= FUNC_ACTUATOR_SET_MAX:
+                k = f - FUNC_ACTUATOR_SET1
+                out.append(actuator_set[k] if k < len(actuator_set) else _NAN)
             else:
-                out.append(_NAN)  # RC passthrough, gimbal, offboard actuator sets: no source here
+                out.append(_NAN)  # RC passthrough, gimbal: no source here
         return out
 
     def update(self, now_us: int, motors: Sequence[float] | None, reversible_flags: int,
-               servos: Sequence[float] | None, arm: ArmState, tests: Sequence = ()) -> tuple[float, ...]:
+               servos: Sequence[float] | None, arm: ArmState, tests: Sequence = (),
+               actuator_set: Sequence[float] = ()) -> tuple[float, ...]:
         """One output cycle; returns the channel values (also kept in ``values``).
 
-        ``tests``: actuator_test messages received since the last cycle."""
+        ``tests``: actuator_test messages received since the last cycle; ``actuator_set``: see
+        :meth:`function_values`."""
         if self._pending is not None and not arm.armed:
             self.set_config(self._pending, False)
         cfg = self.config
@@ -295,7 +306,7 @@ class OutputMixer:
         test = self.test
         if tests or test.in_test_mode:
             test.update(now_us, tests, cfg.functions, reversible_flags, self.thr_mdl_fac)
-        outputs = self.function_values(motors, reversible_flags, servos, arm)
+        outputs = self.function_values(motors, reversible_flags, servos, arm, actuator_set)
         if not arm.armed and not arm.kill:
             test.override(outputs)
         testing = test.in_test_mode

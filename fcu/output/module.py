@@ -7,6 +7,12 @@ UAVCAN_EC, UAVCAN_SV). Publishes ``actuator_outputs`` (one message per cycle for
 that has at least one output function; the first group if none has) and,
 at 10 Hz, ``esc_status`` from drivers that receive ESC telemetry.
 
+Also reads ``vehicle_command`` (its own queue) for MAV_CMD_DO_SET_ACTUATOR (187): with param7
+(index) 0, param1..6 become the values of the "Offboard Actuator Set 1..6" functions (301..306),
+as PX4's FunctionActuatorSet; live while armed or prearmed; nobody ACKs it (PX4's commander
+ignores it as handled elsewhere). When the vehicle arms while a real output is not allowed to
+arm (no ``arm=1``), a warning STATUSTEXT names it (PX4 itself has no such permission).
+
 In direct_actuator offboard mode PX4 feeds ActuatorMotors/ActuatorServos from the external
 side straight into these outputs; since this module only reads those topics, that path needs
 nothing special here (the allocator simply does not publish).
@@ -17,6 +23,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from fcu.bus import Bus
+from fcu.msg.commands import MavlinkLog, Severity
 from fcu.msg.outputs import NUM_ACTUATOR_OUTPUTS, ActuatorOutputs
 from fcu.msg.status import NavState
 from fcu.msg.topics import (
@@ -26,6 +33,8 @@ from fcu.msg.topics import (
     actuator_servos,
     actuator_test,
     esc_status,
+    mavlink_log,
+    vehicle_command,
     vehicle_status,
 )
 from fcu.output.command import OutputCommand
@@ -33,8 +42,15 @@ from fcu.output.mixer import ArmState, ChannelConfig, OutputMixer
 
 GROUP_ORDER = ("PWM_MAIN", "UAVCAN_EC", "UAVCAN_SV")
 ESC_STATUS_PERIOD_US = 100_000
+CMD_DO_SET_ACTUATOR = 187
+NUM_ACTUATOR_SETS = 6
 _NAN = float("nan")
 _EPS = 1.1920929e-07
+
+
+def _c_index(x: float) -> int:
+    """``(int)(x + 0.5f)``; NaN/inf → −1 (no index)."""
+    return int(x + 0.5) if x - x == 0.0 else -1
 
 
 class OutputModule:
@@ -60,6 +76,10 @@ class OutputModule:
         self._status = bus.subscribe(vehicle_status)
         self._armed = bus.subscribe(actuator_armed)
         self._tests = bus.subscribe(actuator_test)
+        self._commands = bus.subscribe(vehicle_command)
+        self.actuator_set: tuple[float, ...] = (_NAN,) * NUM_ACTUATOR_SETS
+        """Offboard Actuator Set 1..6 values (MAV_CMD_DO_SET_ACTUATOR), NaN = not set."""
+        self._was_armed = False
         used = {g for d in self.drivers for g in d.groups}
         self.groups: tuple[str, ...] = tuple(g for g in GROUP_ORDER if g in used)
         self._normalized = any(getattr(d, "wants_normalized", False) for d in self.drivers)
@@ -110,10 +130,21 @@ class OutputModule:
         if self._tests.updated():
             while (t := self._tests.update()) is not None:
                 tests.append(t)
+        if self._commands.updated():
+            while (c := self._commands.update()) is not None:
+                if c.command == CMD_DO_SET_ACTUATOR and _c_index(c.param7) == 0:
+                    self.actuator_set = (c.param1, c.param2, c.param3, c.param4, float(c.param5),
+                                         float(c.param6))
+        if arm.armed != self._was_armed:
+            self._was_armed = arm.armed
+            if arm.armed:
+                for reason in self.prearm_check():
+                    self.bus.publish(mavlink_log, MavlinkLog(now_us, reason, Severity.WARNING))
         values: dict[str, tuple[float, ...]] = {}
         stops: dict[str, bool] = {}
+        aset = self.actuator_set
         for g, mixer in self.mixers.items():
-            values[g] = mixer.update(now_us, motors, rev, servos, arm, tests)
+            values[g] = mixer.update(now_us, motors, rev, servos, arm, tests, aset)
             stops[g] = mixer.stop_motors
         stop = not arm.armed or arm.lockdown or arm.kill
         live = arm.armed and not (arm.lockdown or arm.kill or arm.termination)

@@ -53,5 +53,7 @@ PARAMS: tuple[ParamDef, ...] = (
     param_int("UAVCAN_NODE_ID", 1, 1, 125, description="DroneCAN Node ID", reboot_required=True),
     param_int("UAVCAN_BITRATE", 1000000, 20000, 1000000, "bit/s", "DroneCAN CAN bus bitrate",
               reboot_required=True),
+    param_int("COM_MOT_TEST_EN", 1, 0, 1, description="Enable Actuator Testing (MAV_CMD_ACTUATOR_TEST, "
+              "MAV_CMD_DO_MOTOR_TEST); PX4 declares it in commander_params"),
     param_float("THR_MDL_FAC", 0.0, 0.0, 1.0, "", "Thrust to motor control signal model parameter"),
 )

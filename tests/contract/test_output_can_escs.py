@@ -44,7 +44,7 @@ def pty_pair(tmp_path):
     proc.wait(timeout=5)
 
 
-def test_four_escs_in_another_process(pty_pair):
+def test_four_escs_in_another_process(pty_pair, tmp_path):
     ours, theirs = pty_pair
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     esc = subprocess.Popen([sys.executable, str(ROOT / "tests/contract/fake_escs.py"), "slcan", theirs, "20"],
@@ -84,6 +84,18 @@ def test_four_escs_in_another_process(pty_pair):
             assert r.esc_voltage == pytest.approx(16.0 - 0.5 * i, abs=0.01)
             assert r.esc_temperature == pytest.approx(300.0 + i - 273.15, abs=0.2)
             assert r.esc_errorcount == i
+        # ... and reported over MAVLink as PX4 does (decoded with a mavgen-generated dialect)
+        from fcu.mavlink.dialect import generate_dialect
+        from fcu.mavlink.streams import SPECS, StreamEncoder
+
+        dialect = generate_dialect(tmp_path / "dialect")
+        enc = StreamEncoder(bus, p)
+        mav = dialect.MAVLink(None, srcSystem=1, srcComponent=1)
+        msg = mav.parse_char(SPECS["ESC_STATUS"].frame(mav, enc.encode("ESC_STATUS", now)))
+        assert msg.get_type() == "ESC_STATUS" and list(msg.rpm) == [2 * c for c in want_cmd]
+        assert [round(v, 1) for v in msg.voltage] == [16.0, 15.5, 15.0, 14.5]
+        info = mav.parse_char(SPECS["ESC_INFO"].frame(mav, enc.encode("ESC_INFO", now)))
+        assert info.info == 0xF and info.count == 4 and list(info.error_count) == [0, 1, 2, 3]
     finally:
         esc.terminate()
         out, err = esc.communicate(timeout=10)

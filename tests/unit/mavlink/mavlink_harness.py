@@ -134,8 +134,9 @@ def int_of(msg: mavlink2.MAVLink_message) -> int:
     return struct.unpack("<i", raw_value(msg))[0]
 
 
-def publish_everything(bus: Bus, now: int) -> None:
-    """Publish every topic a stream reads, with non-trivial values (NaNs included)."""
+def publish_everything(bus: Bus, now: int, esc: bool = False) -> None:
+    """Publish every topic a stream reads, with non-trivial values (NaNs included); esc_status
+    only if ``esc`` (ESC_INFO/ESC_STATUS are not in pymavlink's dialect)."""
     from fcu.msg import topics
     from fcu.msg.actuators import ActuatorMotors
     from fcu.msg.estimate import (
@@ -170,3 +171,9 @@ def publish_everything(bus: Bus, now: int) -> None:
     bus.publish(topics.battery_status, BatteryStatus(now, connected=True, voltage_v=16.2, current_a=12.5,
                                                      remaining=0.7, cell_count=4))
     bus.publish(topics.rc_channels, RcChannels(now, channel_count=8, raw_us=(1500,) * 8 + (0,) * 10, rssi=80))
+    from fcu.msg.outputs import ActuatorOutputs, EscReport, EscStatus
+    pwm = (1500.0, 1600.0, 1000.0, 2000.0) + (0.0,) * 12
+    bus.publish(topics.actuator_outputs, ActuatorOutputs(now, 4, pwm, "PWM_MAIN"))
+    if esc:
+        bus.publish(topics.esc_status, EscStatus(now, 1, 4, esc_online_flags=0b1011,
+                                                 esc=(EscReport(now, 2, 5400, 16.1, 3.5, 41.25),) * 4))

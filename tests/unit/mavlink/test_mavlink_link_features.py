@@ -11,11 +11,13 @@ from fcu.bus import Bus
 from fcu.mavlink import MavlinkEndpoint, MavlinkLink
 from fcu.mavlink.link import RATE_MULT_MIN
 from fcu.mavlink.streams import STREAMS
+from fcu.mavlink.wire import EXTRA_SPECS
 from fcu.msg import topics
 from fcu.msg.commands import MavlinkLog
 
 ACCEPTED, DENIED = 0, 2
-STREAM_IDS = sorted((s.name, s.msg_id) for s in STREAMS.values())
+STREAM_IDS = sorted((s.name, s.msg_id) for s in STREAMS.values() if s.name not in EXTRA_SPECS)
+"""Streams pymavlink's common dialect decodes (ESC_INFO/ESC_STATUS: tests/scenario/test_outputs.py)."""
 
 
 class Sink:

@@ -10,7 +10,7 @@ from pymavlink.dialects.v20 import common as mavlink2
 
 from fcu.bus import Bus
 from fcu.mavlink.streams import SPECS, STREAMS, StreamEncoder
-from fcu.mavlink.wire import spec
+from fcu.mavlink.wire import EXTRA_SPECS, spec
 
 NAN = float("nan")
 
@@ -59,7 +59,10 @@ def encoder() -> StreamEncoder:
     return StreamEncoder(bus, make_params())
 
 
-@pytest.mark.parametrize("name", sorted({*STREAMS, "HEARTBEAT", "AUTOPILOT_VERSION", "FLIGHT_INFORMATION",
+_DECODABLE = [n for n in STREAMS if n not in EXTRA_SPECS]
+
+
+@pytest.mark.parametrize("name", sorted({*_DECODABLE, "HEARTBEAT", "AUTOPILOT_VERSION", "FLIGHT_INFORMATION",
                                          "STORAGE_INFORMATION"}))
 def test_every_stream_frame_repacks_identically(encoder, name):
     if name == "AUTOPILOT_VERSION":

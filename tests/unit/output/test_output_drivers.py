@@ -253,3 +253,33 @@ def test_direct_actuator_servo_reaches_dronecan(can_rig):
     arrays = [r[2] for _, r in obs.drain() if r[1] == ARRAY_COMMAND_DTID]
     drv.close()
     assert [round(c.command_value, 3) for c in arrays[-1].commands] == [-0.5, 0.25]
+
+
+def test_dronecan_rate_cap_tolerates_real_time_jitter():
+    """A 400 Hz loop whose tick times jitter (real-time clock) keeps all 400 RawCommands/s under
+    the 400 Hz cap; a 1 kHz loop is still capped at exactly 400."""
+    import random
+
+    import can
+
+    from drivers.can.codec import RAW_COMMAND_DTID as RAW
+
+    p = Parameters(PARAMS)
+    for i in range(1, 5):
+        p.set(f"UAVCAN_EC_FUNC{i}", 100 + i)
+    rng = random.Random(3)
+    for times in ([k * 2500 + rng.randrange(0, 300) for k in range(400)], [k * 1000 for k in range(1000)]):
+        obs = can.Bus("jitter", interface="virtual")
+        drv = open_output("dronecan+virtual://jitter?arm=1&watchdog_ms=50", params=p)
+        drv.poll = lambda now_us: None
+        bus = Bus()
+        mod = OutputModule(bus, p, [drv])
+        for t in times:
+            bus.publish(actuator_motors, ActuatorMotors(t, control=(0.5,) * 4 + (NAN,) * 8))
+            mod.update(t)
+        n = 0
+        while (m := obs.recv(0.0)) is not None:
+            n += ((m.arbitration_id >> 8) & 0xFFFF) == RAW
+        drv.close()
+        obs.shutdown()
+        assert n == 400, n
