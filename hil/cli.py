@@ -80,6 +80,8 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rc", action="append", default=[], metavar="URL",
                    help="add an RC receiver (repeatable): sbus:///dev/ttyAMA1, "
                    "crsf:///dev/ttyAMA2?baud=420000, virtual+sbus://, virtual+crsf://")
+    p.add_argument("--esc-log", type=Path, default=None, metavar="FILE",
+                   help="10 Hz CSV: motor commands, simulated rotor outputs, ESC RPM/online per ESC")
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
     p.add_argument("--airframe", type=int, default=None,
@@ -154,6 +156,7 @@ def run_sim(args: argparse.Namespace) -> int:
             outputs.append(open_output(url, built[0]))
         vehicle = SimulatedVehicle(clock, config, links, outputs=outputs,
                                    model=BenchVehicle() if on_bench else None, params=built,
+                                   esc_log=args.esc_log,
                                    rc_inputs=rc_inputs)
     except (DriverError, OSError, ValueError, KeyError) as exc:  # ParamStorageError is a ValueError
         for item in [*links, *outputs, *rc_inputs]:
@@ -192,7 +195,7 @@ def run_sim(args: argparse.Namespace) -> int:
     wall = time.monotonic() - t0
     if vehicle.params["EMU_DOC_STRICT"]:
         print(vehicle.commander.doc_strict_summary(), flush=True)
-    print(f"fcu-emu {args.command}: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.1f} s "
+    print(f"fcu-emu {args.command}: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.2f} s "
           f"({stats.ticks} ticks, {stats.overruns} overruns); outputs disarmed", flush=True)
     return 0
 

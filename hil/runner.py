@@ -36,6 +36,7 @@ from fcu.msg import ActuatorMotors, VehicleLocalPosition, VehicleStatus
 from fcu.msg.topics import actuator_motors, vehicle_local_position, vehicle_status
 from fcu.navigation.flight_mode_manager import FlightModeManager
 from fcu.output import OutputModule
+from fcu.output.esc_log import EscLogModule
 from fcu.params import Parameters
 from fcu.params.airframe import airframe_path, apply_param_file
 from fcu.params.registry import fcu_definitions
@@ -111,6 +112,7 @@ class SimulatedVehicle:
             (``hil.dynamics.bench.BenchVehicle`` for a vehicle on a test stand).
         extra_modules: more modules, run after the simulator and before mavlink_tx.
         params: what ``build_parameters(config)`` returned, if already built; default: build.
+        esc_log: write a 10 Hz CSV of motor commands, simulated rotor outputs and ESC feedback.
         rc_inputs: opened RC receivers (``drivers.rc.open_rc_input``), each polled by an
             :class:`drivers.rc.base.RcInputModule`; rc_update and manual_control always run (a
             MAVLink joystick needs manual_control even without a receiver).
@@ -120,6 +122,7 @@ class SimulatedVehicle:
                  links: Sequence[MavlinkLink] = (), outputs: Sequence = (),
                  model=None, extra_modules: Iterable = (),
                  params: tuple[Parameters, ParamAutosave | None] | None = None,
+                 esc_log: Path | None = None,
                  rc_inputs: Sequence = ()) -> None:
         self.config = config or VehicleConfig()
         self.clock = clock
@@ -142,6 +145,8 @@ class SimulatedVehicle:
         self.control_allocator = ControlAllocator(bus, params)
         self.mavlink = MavlinkEndpoint(bus, params, list(links))
         self.output = OutputModule(bus, params, list(outputs)) if outputs else None
+        rotor_outputs = lambda: getattr(self.model, "motor_outputs", ())  # noqa: E731
+        self.esc_log = EscLogModule(bus, esc_log, motor_speeds=rotor_outputs) if esc_log is not None else None
         self.rc_inputs = [RcInputModule(bus, rx, rate_hz=RC_INPUT_RATE_HZ) for rx in rc_inputs]
         self.rc_update = RcUpdateModule(bus, params, rate_hz=RC_INPUT_RATE_HZ)
         self.manual_control = ManualControlModule(bus, params)
@@ -154,6 +159,7 @@ class SimulatedVehicle:
                        self.commander, self.flight_mode_manager, self.position_control,
                        self.attitude_control, self.rate_control, self.control_allocator,
                        *([self.output] if self.output else []), self.dynamics,
+                       *([self.esc_log] if self.esc_log else []),
                        *extra_modules, streamer,
                        *([self.param_autosave] if self.param_autosave else [])):
             self.scheduler.add(module)
@@ -195,6 +201,8 @@ class SimulatedVehicle:
         self.bus.publish(actuator_motors, ActuatorMotors(timestamp_us=self.now_us))
         if self.output is not None:
             self.output.close()
+        if self.esc_log is not None:
+            self.esc_log.close()
         if self.param_autosave is not None:
             self.param_autosave.close()
         for rc in self.rc_inputs:
