@@ -41,12 +41,13 @@ class Topic(Generic[T]):
 
 
 class _Channel:
-    __slots__ = ("topic", "generation", "queue")
+    __slots__ = ("topic", "generation", "latest", "queue")
 
     def __init__(self, topic: Topic) -> None:
         self.topic = topic
         self.generation = 0
-        self.queue: deque = deque(maxlen=topic.queue_len)
+        self.latest = None
+        self.queue: deque | None = deque(maxlen=topic.queue_len) if topic.queue_len > 1 else None
 
 
 class Bus:
@@ -74,14 +75,19 @@ class Bus:
         if ch is None or ch.topic is not topic:
             ch = self._channel(topic)
         ch.generation += 1
-        ch.queue.append(msg)
+        ch.latest = msg
+        if ch.queue is not None:
+            ch.queue.append(msg)
+
+    def advertise(self, topic: Topic[T]) -> Publication[T]:
+        """A publisher bound to ``topic`` (uORB ``Publication``): ``publish(msg)`` is the same as
+        ``bus.publish(topic, msg)`` without the per-call topic lookup."""
+        return Publication(self._channel(topic))
 
     def latest(self, topic: Topic[T]) -> T | None:
         """The most recent message on ``topic``, or None if nothing was published yet."""
         ch = self._channels.get(topic.name)
-        if ch is None or not ch.queue:
-            return None
-        return ch.queue[-1]
+        return None if ch is None else ch.latest
 
     def generation(self, topic: Topic) -> int:
         """How many messages were ever published on ``topic``."""
@@ -93,7 +99,7 @@ class Bus:
         return Subscription(self._channel(topic))
 
     def topics(self) -> list[str]:
-        """Names of every topic that has a channel (published or subscribed)."""
+        """Names of every topic that has a channel (published, advertised or subscribed)."""
         return sorted(self._channels)
 
 
@@ -117,13 +123,17 @@ class Subscription(Generic[T]):
     def update(self) -> T | None:
         """The next unread message (oldest first, within the queue length), or None."""
         ch = self._ch
-        unread = ch.generation - self._last
-        if unread <= 0:
+        gen = ch.generation
+        if gen == self._last:
             return None
         q = ch.queue
+        if q is None:
+            self._last = gen
+            return ch.latest
+        unread = gen - self._last
         if unread > len(q):
             unread = len(q)
-            self._last = ch.generation - unread
+            self._last = gen - unread
         self._last += 1
         return q[len(q) - unread]
 
@@ -131,9 +141,33 @@ class Subscription(Generic[T]):
         """The latest message (None if none yet), marking everything as read (uORB ``copy``)."""
         ch = self._ch
         self._last = ch.generation
-        return ch.queue[-1] if ch.queue else None
+        return ch.latest
 
     def peek(self) -> T | None:
         """The latest message without marking it read."""
-        q = self._ch.queue
-        return q[-1] if q else None
+        return self._ch.latest
+
+
+class Publication(Generic[T]):
+    """A publisher bound to one topic of one bus (see :meth:`Bus.advertise`)."""
+
+    __slots__ = ("_ch", "_type")
+
+    def __init__(self, channel: _Channel) -> None:
+        self._ch = channel
+        self._type = channel.topic.msg_type
+
+    @property
+    def topic(self) -> Topic[T]:
+        return self._ch.topic
+
+    def publish(self, msg: T) -> None:
+        """Publish ``msg``. Raises TypeError if ``msg`` is not the topic's ``msg_type``."""
+        if type(msg) is not self._type:
+            t = self._ch.topic
+            raise TypeError(f"{t.name} carries {t.msg_type.__name__}, not {type(msg).__name__}")
+        ch = self._ch
+        ch.generation += 1
+        ch.latest = msg
+        if ch.queue is not None:
+            ch.queue.append(msg)

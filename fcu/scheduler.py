@@ -15,14 +15,14 @@ from fcu.module import Module
 
 
 class _Task:
-    __slots__ = ("module", "update", "period_us", "next_due_us", "runs")
+    __slots__ = ("module", "update", "period_us", "next_due_us", "every_tick")
 
-    def __init__(self, module: Module, period_us: int, next_due_us: int) -> None:
+    def __init__(self, module: Module, period_us: int, next_due_us: int, tick_us: int) -> None:
         self.module = module
         self.update = module.update
         self.period_us = period_us
         self.next_due_us = next_due_us
-        self.runs = 0
+        self.every_tick = period_us == tick_us
 
 
 @dataclass(slots=True)
@@ -57,7 +57,7 @@ class Scheduler:
         period = round(1e6 / module.rate_hz)
         if period < self.tick_us:
             raise ValueError(f"{module.name} at {module.rate_hz} Hz is faster than the tick")
-        self._tasks.append(_Task(module, period, self._next_tick_us))
+        self._tasks.append(_Task(module, period, self._next_tick_us, self.tick_us))
 
     @property
     def modules(self) -> list[Module]:
@@ -77,12 +77,14 @@ class Scheduler:
         if self.record_lateness:
             self.stats.lateness_us.append(late)
         t = deadline if clock.is_lockstep else now
+        nxt = deadline + self.tick_us
         for task in self._tasks:
-            due = task.next_due_us
-            if deadline >= due:
+            if task.every_tick:
                 task.update(t)
-                task.runs += 1
-                due += task.period_us
+                task.next_due_us = nxt
+            elif deadline >= task.next_due_us:
+                task.update(t)
+                due = task.next_due_us + task.period_us
                 task.next_due_us = due if due > deadline else deadline + task.period_us
         self._next_tick_us = deadline + self.tick_us
         self.stats.ticks += 1

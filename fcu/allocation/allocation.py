@@ -65,6 +65,28 @@ def normalized_mix(effectiveness: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return m, scale
 
 
+def _compile_unsaturated(rows_rpz: tuple[tuple[float, float, float], ...], yaw: tuple[float, ...],
+                         lo: float, hi: float):
+    """``f(roll, pitch, yaw, thrust_z) -> list | None``: the sequential-desaturation result
+    when neither the roll/pitch/thrust mix nor the mix with yaw leaves [lo, hi] (then no
+    desaturation step changes anything), else None. Unrolled for this mix (the coefficients
+    become literals: ``repr`` of a float is exact), so it computes the same floats as
+    :meth:`ControlAllocation.allocate` in the same order."""
+    n = len(rows_rpz)
+    lines = ["def f(r, p, y, tz):"]
+    lines += [f"    u{i} = {a!r} * r + {b!r} * p + {c!r} * tz" for i, (a, b, c) in enumerate(rows_rpz)]
+    rng = " and ".join(f"{lo!r} <= u{i} <= {hi!r}" for i in range(n))
+    lines.append(f"    if not ({rng}):")
+    lines.append("        return None")
+    lines += [f"    u{i} = u{i} + {c!r} * y" for i, c in enumerate(yaw)]
+    lines.append(f"    if not ({rng}):")
+    lines.append("        return None")
+    lines.append("    return [" + ", ".join(f"u{i}" for i in range(n)) + "]")
+    scope: dict = {}
+    exec("\n".join(lines), scope)  # noqa: S102 - generated from floats only
+    return scope["f"]
+
+
 class ControlAllocation:
     """Allocates a normalised torque + thrust setpoint to N actuators.
 
@@ -97,11 +119,23 @@ class ControlAllocation:
         self._max_yaw = tuple(hi + (hi - lo) * _YAW_HEADROOM
                               for lo, hi in zip(self._min, self._max, strict=True))
         self._rows = tuple(zip(*cols, strict=True))
+        self._rows_rpz = tuple((a, b, f) for a, b, _, _, _, f in self._rows)
+        self._seq = self.method == AllocationMethod.SEQUENTIAL_DESATURATION
         self.saturated = False
         """The last ``allocate`` had to desaturate or clip."""
         self.torque_controllable = bool(np.linalg.matrix_rank(b[0:3]) == 3)
         """Every torque axis can be produced (then an unsaturated allocation meets the torque)."""
         self._uniform = len(set(self._min)) <= 1 and len(set(self._max)) <= 1
+        self._lo0 = self._min[0] if self._min else 0.0
+        self._hi0 = self._max[0] if self._max else 0.0
+        finite = all(math.isfinite(v) for row in self._rows_rpz for v in row) and all(
+            math.isfinite(v) for v in (*self._yaw, self._lo0, self._hi0))
+        self._fast = (_compile_unsaturated(self._rows_rpz, self._yaw, self._lo0, self._hi0)
+                      if self._seq and self._uniform and self.num_actuators and finite else None)
+        self._effective = {col: tuple((i, di) for i, di in enumerate(col)
+                                      if not -_MIN_DESAT_EFFECTIVENESS < di < _MIN_DESAT_EFFECTIVENESS)
+                           for col in cols}
+        """Per mix column: (actuator index, entry) of the entries a desaturation may use."""
         be = self.scale[:, None] * b
         self._b_rows = [(tuple(float(x) for x in be[r]), bool(np.any(be[r]))) for r in range(NUM_AXES)]
 
@@ -121,17 +155,20 @@ class ControlAllocation:
                 return False
         return True
 
-    def _gain(self, d: tuple[float, ...], u: list[float], hi_lim: tuple[float, ...]) -> float:
+    def _gain(self, d_eff: tuple[tuple[int, float], ...], u: list[float], hi_lim: tuple[float, ...]) -> float:
         k_min = k_max = 0.0
-        for di, ui, lo, hi in zip(d, u, self._min, hi_lim, strict=True):
-            if -_MIN_DESAT_EFFECTIVENESS < di < _MIN_DESAT_EFFECTIVENESS:
-                continue
+        lo_lim = self._min
+        for i, di in d_eff:
+            ui = u[i]
+            lo = lo_lim[i]
             if ui < lo:
                 k = (lo - ui) / di
-            elif ui > hi:
-                k = (hi - ui) / di
             else:
-                continue
+                hi = hi_lim[i]
+                if ui > hi:
+                    k = (hi - ui) / di
+                else:
+                    continue
             if k < k_min:
                 k_min = k
             if k > k_max:
@@ -143,16 +180,15 @@ class ControlAllocation:
         hi = self._max if hi_lim is None else hi_lim
         if self._in_range(u, hi):
             return  # both gains would be 0
-        g = self._gain(d, u, hi)
+        d_eff = self._effective[d]
+        g = self._gain(d_eff, u, hi)
         if increase_only and g < 0.0:
             return
         if g != 0.0:
-            for i, di in enumerate(d):
-                u[i] += g * di
-        g = 0.5 * self._gain(d, u, hi)
+            u[:] = [ui + g * di for ui, di in zip(u, d, strict=True)]
+        g = 0.5 * self._gain(d_eff, u, hi)
         if g != 0.0:
-            for i, di in enumerate(d):
-                u[i] += g * di
+            u[:] = [ui + g * di for ui, di in zip(u, d, strict=True)]
 
     def allocate(self, torque: tuple[float, float, float], thrust: tuple[float, float, float]) -> list[float]:
         """Actuator setpoints (N floats, clipped) for normalised torque (FRD) and thrust (FRD).
@@ -162,22 +198,32 @@ class ControlAllocation:
         r, p, y = torque
         tx, ty, tz = thrust
         self.saturated = False
-        if self.method == AllocationMethod.PSEUDO_INVERSE:
+        fast = self._fast
+        if fast is not None and tx == 0.0 and ty == 0.0:
+            u = fast(r, p, y, tz)
+            if u is not None:
+                return u
+        uniform = self._uniform
+        lo0, hi0 = self._lo0, self._hi0
+        if not self._seq:
             u = [a * r + b * p + c * y + d * tx + e * ty + f * tz for a, b, c, d, e, f in self._rows]
         else:
-            u = [a * r + b * p + d * tx + e * ty + f * tz for a, b, _, d, e, f in self._rows]
-            if not self._in_range(u, self._max):
+            if tx == 0.0 and ty == 0.0:  # the x/y terms add exact zeros
+                u = [a * r + b * p + f * tz for a, b, f in self._rows_rpz]
+            else:
+                u = [a * r + b * p + d * tx + e * ty + f * tz for a, b, _, d, e, f in self._rows]
+            if not (min(u) >= lo0 and max(u) <= hi0 if uniform else self._in_range(u, self._max)):
                 self.saturated = True
                 self._desaturate(u, self._tz, True)
                 self._desaturate(u, self._roll)
                 self._desaturate(u, self._pitch)
             yc = self._yaw
             u = [ui + c * y for ui, c in zip(u, yc, strict=True)]
-            if not self._in_range(u, self._max):
+            if not (min(u) >= lo0 and max(u) <= hi0 if uniform else self._in_range(u, self._max)):
                 self.saturated = True
                 self._desaturate(u, yc, False, self._max_yaw)
                 self._desaturate(u, self._tz, True)
-        if self._in_range(u, self._max):
+        if min(u) >= lo0 and max(u) <= hi0 if uniform else self._in_range(u, self._max):
             return u
         self.saturated = True
         lo, hi = self._min, self._max

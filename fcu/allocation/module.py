@@ -64,6 +64,8 @@ class ControlAllocator:
         self.reversible_flags = 0
         self._pad: tuple[float, ...] = ()
         self._sat_pad: tuple[int, ...] = ()
+        self._motors_pub = bus.advertise(actuator_motors)
+        self._status_pub = bus.advertise(control_allocator_status)
 
     def _update_params(self) -> None:
         p = self._params
@@ -107,15 +109,14 @@ class ControlAllocator:
             return
         self._last_run_us = now_us
         self._was_armed = armed
-        bus = self._bus
         alloc = self.allocation
         if not armed or alloc is None:
-            bus.publish(actuator_motors, ActuatorMotors(now_us, self._sample_us, self.reversible_flags,
-                                                        MOTORS_DISARMED))
+            self._motors_pub.publish(ActuatorMotors(now_us, self._sample_us, self.reversible_flags,
+                                                    MOTORS_DISARMED))
             return
         u = alloc.allocate(self._torque, self._thrust)
-        bus.publish(actuator_motors,
-                    ActuatorMotors(now_us, self._sample_us, self.reversible_flags, tuple(u) + self._pad))
+        self._motors_pub.publish(ActuatorMotors(now_us, self._sample_us, self.reversible_flags,
+                                                (*u, *self._pad)))
         f = self._thrust
         clean = not alloc.saturated and alloc.torque_controllable and f[0] == 0.0 and f[1] == 0.0
         if clean and self._status_clean:
@@ -124,7 +125,7 @@ class ControlAllocator:
             self._last_status_us = now_us
             st = self._status(now_us, alloc, u)
             self._status_clean = clean and st.torque_setpoint_achieved and st.thrust_setpoint_achieved
-            bus.publish(control_allocator_status, st)
+            self._status_pub.publish(st)
 
     def _status(self, now_us: int, alloc: ControlAllocation, u: list[float]) -> ControlAllocatorStatus:
         a0, a1, a2, a3, a4, a5 = alloc.allocated_control(u)

@@ -45,6 +45,10 @@ class EstimatorModule:
         self._gt_att = bus.subscribe(vehicle_attitude_groundtruth)
         self._gt_lpos = bus.subscribe(vehicle_local_position_groundtruth)
         self._gt_gpos = bus.subscribe(vehicle_global_position_groundtruth)
+        self._rates_pub = bus.advertise(vehicle_angular_velocity)
+        self._att_pub = bus.advertise(vehicle_attitude)
+        self._lpos_pub = bus.advertise(vehicle_local_position)
+        self._gpos_pub = bus.advertise(vehicle_global_position)
 
     def inject_fault(self, kind: str, active: bool = True, at_us: int | None = None) -> None:
         """See :meth:`Estimator.inject_fault`."""
@@ -55,24 +59,23 @@ class EstimatorModule:
 
     def update(self, now_us: int) -> None:
         est = self.estimator
-        bus = self.bus
         gt = self._gt_rates.update()
         if gt is not None:
             out = est.angular_velocity(gt, now_us)
             if out is not None:
-                bus.publish(vehicle_angular_velocity, out)
+                self._rates_pub.publish(out)
         gt = self._gt_att.update()
         if gt is not None:
             out = est.attitude(gt, now_us)
             if out is not None:
-                bus.publish(vehicle_attitude, out)
+                self._att_pub.publish(out)
         gt = self._gt_lpos.update()
         if gt is not None:
             out = est.local_position(gt, now_us)
             if out is not None:
-                bus.publish(vehicle_local_position, out)
+                self._lpos_pub.publish(out)
         gt = self._gt_gpos.update()
         if gt is not None:
             out = est.global_position(gt, now_us)
             if out is not None:
-                bus.publish(vehicle_global_position, out)
+                self._gpos_pub.publish(out)

@@ -57,6 +57,8 @@ class LandDetectorModule:
         self._was_armed = False
         self._takeoff_us = 0
         self._last: VehicleLandDetected | None = None
+        self._last_state: tuple[bool, ...] = ()
+        self._pub = bus.advertise(vehicle_land_detected)
 
     def _is_armed(self) -> bool:
         a = self._armed.peek()
@@ -81,17 +83,16 @@ class LandDetectorModule:
                  self._throttle, self._climb_rate, traj.velocity_ned[2] if traj is not None else None)
 
         last = self._last
-        if (last is None or now_us - last.timestamp_us >= REPUBLISH_US or last.landed != d.landed
-                or last.freefall != d.freefall or last.maybe_landed != d.maybe_landed
-                or last.ground_contact != d.ground_contact or last.in_ground_effect != d.in_ground_effect
-                or last.at_rest != d.at_rest):
+        state = (d.landed, d.freefall, d.maybe_landed, d.ground_contact, d.in_ground_effect, d.at_rest)
+        if last is None or now_us - last.timestamp_us >= REPUBLISH_US or state != self._last_state:
+            self._last_state = state
             if last is not None and last.landed and not d.landed and self._takeoff_us == 0:
                 self._takeoff_us = now_us
             msg = VehicleLandDetected(
                 now_us, d.landed, d.maybe_landed, d.ground_contact, d.freefall, d.at_rest,
                 d.in_ground_effect, d.in_descend, d.has_low_throttle, d.vertical_movement,
                 d.horizontal_movement, d.rotational_movement, d.close_to_ground_or_skipped_check)
-            self.bus.publish(vehicle_land_detected, msg)
+            self._pub.publish(msg)
             self._last = msg
 
         if self._takeoff_us and not armed and self._was_armed:

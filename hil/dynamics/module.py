@@ -61,7 +61,9 @@ class DynamicsModule:
         self._last_us = now_us
         if last is None or now_us <= last:
             return
-        dt_us = min(now_us - last, MAX_CATCH_UP_US)
+        dt_us = now_us - last
+        if dt_us > MAX_CATCH_UP_US:
+            dt_us = MAX_CATCH_UP_US
         msg = self._motors.peek()
         commands = msg.control if msg is not None else ()
         arm = self._armed.peek()

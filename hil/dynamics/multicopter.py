@@ -114,6 +114,32 @@ def _inv3(m: Sequence[Sequence[float]]) -> tuple[float, ...]:
     )
 
 
+def _compile_rotor_sum(coef: tuple[tuple[float, ...], ...], upright: bool):
+    """``f(commands, outputs, alpha) -> (fz, mx, my, mz)`` (upright) or ``(fx, fy, fz, mx, my,
+    mz)``: the motor lag and the rotor force/moment sums of :meth:`Multicopter.step`, unrolled
+    for these rotor coefficients (floats as exact ``repr`` literals, same operations in the same
+    order). ``commands`` must have at least ``len(coef)`` entries; ``outputs`` is updated."""
+    n = len(coef)
+    names = ("fx", "fy", "fz", "mx", "my", "mz")
+    cols = (2, 3, 4, 5) if upright else (0, 1, 2, 3, 4, 5)
+    us = ", ".join(f"u{i}" for i in range(n))
+    lines = ["def f(cmds, u, alpha):", f"    {us}{',' if n == 1 else ''} = u"]
+    for i in range(n):
+        lines.append(f"    c = cmds[{i}]")
+        lines.append(f"    u{i} += alpha * ((0.0 if not c > 0.0 else (1.0 if c > 1.0 else c)) - u{i})")
+    lines.append(f"    u[:] = ({us}{',' if n == 1 else ''})")
+    sums = []
+    for k in cols:
+        terms = " + ".join(f"{coef[i][k]!r} * u{i}" for i in range(n))
+        sums.append(f"0.0 + {terms}")
+    lines.append("    return (" + ", ".join(sums) + ")")
+    scope: dict = {}
+    exec("\n".join(lines), scope)  # noqa: S102 - generated from floats only
+    f = scope["f"]
+    f.names = tuple(names[k] for k in cols)
+    return f
+
+
 def yaw_of(q: Quat) -> float:
     """Heading (rad, −π..π) of body x from north, for a body FRD → NED quaternion."""
     w, x, y, z = q
@@ -175,10 +201,15 @@ class Multicopter:
         self._coef = tuple(coef)
         self._upright = all(c[0] == 0.0 and c[1] == 0.0 for c in coef)
         self._coef_up = tuple(c[2:] for c in coef)
+        self._rotor_sum = _compile_rotor_sum(self._coef, self._upright)
         self._u = (self._u + [0.0] * len(coef))[: len(coef)]
         self._mass = config.mass_kg
         self._inertia = tuple(v for row in config.inertia for v in row)
         self._inertia_inv = _inv3(config.inertia)
+        ii = self._inertia_inv
+        self._diagonal = all(self._inertia[k] == 0.0 and ii[k] == 0.0 for k in (1, 2, 3, 5, 6, 7))
+        self._inertia_diag = (self._inertia[0], self._inertia[4], self._inertia[8])
+        self._inertia_inv_diag = (ii[0], ii[4], ii[8])
         self._kdv = config.drag_n_per_mps
         self._kdw = config.damping_nm_per_radps
         self._wind = config.wind_ne
@@ -229,7 +260,12 @@ class Multicopter:
         ncmd = len(actuator_commands)
         fx = fy = fz = mx = my = mz = 0.0
         i = 0
-        if self._upright:
+        if ncmd >= len(u):
+            if self._upright:
+                fz, mx, my, mz = self._rotor_sum(actuator_commands, u, alpha)
+            else:
+                fx, fy, fz, mx, my, mz = self._rotor_sum(actuator_commands, u, alpha)
+        elif self._upright:
             for cfz, cmx, cmy, cmz in self._coef_up:
                 c = actuator_commands[i] if i < ncmd else 0.0
                 if not c > 0.0:
@@ -302,19 +338,32 @@ class Multicopter:
             return
 
         wx, wy, wz = self.rates_frd
-        i00, i01, i02, i10, i11, i12, i20, i21, i22 = self._inertia
-        hx = i00 * wx + i01 * wy + i02 * wz
-        hy = i10 * wx + i11 * wy + i12 * wz
-        hz = i20 * wx + i21 * wy + i22 * wz
         kdw = self._kdw
         dtx, dty, dtz = self.disturbance_torque_frd
-        tx = mx - kdw * wx - (wy * hz - wz * hy) + dtx
-        ty = my - kdw * wy - (wz * hx - wx * hz) + dty
-        tz = mz - kdw * wz - (wx * hy - wy * hx) + dtz
-        j00, j01, j02, j10, j11, j12, j20, j21, j22 = self._inertia_inv
-        wx += (j00 * tx + j01 * ty + j02 * tz) * dt_s
-        wy += (j10 * tx + j11 * ty + j12 * tz) * dt_s
-        wz += (j20 * tx + j21 * ty + j22 * tz) * dt_s
+        if self._diagonal:  # the off-diagonal products would add exact zeros
+            i00, i11, i22 = self._inertia_diag
+            hx = i00 * wx
+            hy = i11 * wy
+            hz = i22 * wz
+            tx = mx - kdw * wx - (wy * hz - wz * hy) + dtx
+            ty = my - kdw * wy - (wz * hx - wx * hz) + dty
+            tz = mz - kdw * wz - (wx * hy - wy * hx) + dtz
+            j00, j11, j22 = self._inertia_inv_diag
+            wx += j00 * tx * dt_s
+            wy += j11 * ty * dt_s
+            wz += j22 * tz * dt_s
+        else:
+            i00, i01, i02, i10, i11, i12, i20, i21, i22 = self._inertia
+            hx = i00 * wx + i01 * wy + i02 * wz
+            hy = i10 * wx + i11 * wy + i12 * wz
+            hz = i20 * wx + i21 * wy + i22 * wz
+            tx = mx - kdw * wx - (wy * hz - wz * hy) + dtx
+            ty = my - kdw * wy - (wz * hx - wx * hz) + dty
+            tz = mz - kdw * wz - (wx * hy - wy * hx) + dtz
+            j00, j01, j02, j10, j11, j12, j20, j21, j22 = self._inertia_inv
+            wx += (j00 * tx + j01 * ty + j02 * tz) * dt_s
+            wy += (j10 * tx + j11 * ty + j12 * tz) * dt_s
+            wz += (j20 * tx + j21 * ty + j22 * tz) * dt_s
 
         vx += ax * dt_s
         vy += ay * dt_s

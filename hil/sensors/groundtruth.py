@@ -65,28 +65,33 @@ class GroundTruthModule:
         self._ref_timestamp_us = 0
         self._last_rates = model.rates_frd
         self._last_us: int | None = None
+        self._rates_pub = bus.advertise(vehicle_angular_velocity_groundtruth)
+        self._att_pub = bus.advertise(vehicle_attitude_groundtruth)
+        self._lpos_pub = bus.advertise(vehicle_local_position_groundtruth)
+        self._gpos_pub = bus.advertise(vehicle_global_position_groundtruth)
 
     def update(self, now_us: int) -> None:
         model = self.model
-        bus = self.bus
         rates = model.rates_frd
         last = self._last_us
         if last is not None and now_us > last:
             inv = 1e6 / (now_us - last)
-            r0 = self._last_rates
-            deriv = ((rates[0] - r0[0]) * inv, (rates[1] - r0[1]) * inv, (rates[2] - r0[2]) * inv)
+            w0, w1, w2 = rates
+            p0, p1, p2 = self._last_rates
+            deriv = ((w0 - p0) * inv, (w1 - p1) * inv, (w2 - p2) * inv)
         else:
             deriv = (0.0, 0.0, 0.0)
         self._last_us = now_us
         self._last_rates = rates
-        bus.publish(vehicle_angular_velocity_groundtruth,
-                    VehicleAngularVelocity(now_us, now_us, rates, deriv, True))
+        self._rates_pub.publish(VehicleAngularVelocity(now_us, now_us, rates, deriv, True))
 
-        if self._next_att_us is None or now_us >= self._next_att_us:
-            self._next_att_us = _next_due(self._next_att_us, now_us, self.attitude_period_us)
-            bus.publish(vehicle_attitude_groundtruth, VehicleAttitude(now_us, now_us, model.q, True))
+        nxt = self._next_att_us
+        if nxt is None or now_us >= nxt:
+            self._next_att_us = _next_due(nxt, now_us, self.attitude_period_us)
+            self._att_pub.publish(VehicleAttitude(now_us, now_us, model.q, True))
 
-        if self._next_pos_us is None or now_us >= self._next_pos_us:
+        nxt = self._next_pos_us
+        if nxt is None or now_us >= nxt:
             self._next_pos_us = _next_due(self._next_pos_us, now_us, POSITION_PERIOD_US)
             self._publish_position(now_us)
 
@@ -99,13 +104,13 @@ class GroundTruthModule:
         ax, ay, az = model.accel_ned
         w, qx, qy, qz = model.q
         heading = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-        self.bus.publish(vehicle_local_position_groundtruth, VehicleLocalPosition(
+        self._lpos_pub.publish(VehicleLocalPosition(
             now_us, now_us, True, True, True, True, x, y, z, vx, vy, vz, ax, ay, az,
             heading, True, True, True, self._ref_timestamp_us,
             self.home_lat_deg, self.home_lon_deg, self.home_alt_m, 0.0 - z, True, 0.0, 0.0))
         lat, lon = self.projection.reproject(x, y)
         alt = self.home_alt_m - z
-        self.bus.publish(vehicle_global_position_groundtruth, VehicleGlobalPosition(
+        self._gpos_pub.publish(VehicleGlobalPosition(
             now_us, now_us, lat, lon, alt, alt, 0.0, 0.0, True, True))
 
 

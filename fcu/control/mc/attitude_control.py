@@ -6,10 +6,9 @@ import math
 
 from fcu.bus import Bus
 from fcu.control.mc.control_math import (
+    FLT_EPSILON,
     q_canonical,
-    q_dcm_z,
     q_from_two_vectors,
-    q_mul,
     q_normalized,
 )
 from fcu.msg._types import IDENTITY_Q, Quat, Vec3
@@ -23,6 +22,9 @@ from fcu.msg.topics import (
     vehicle_status,
 )
 from fcu.params import Parameters
+
+_sqrt, _cos, _sin, _acos, _asin = math.sqrt, math.cos, math.sin, math.acos, math.asin
+_isfinite = math.isfinite
 
 
 class AttitudeControl:
@@ -65,28 +67,53 @@ class AttitudeControl:
     def update(self, q: Quat) -> Vec3:
         """Body-rate setpoint (rad/s) for the current attitude ``q`` (FRD → NED)."""
         qd = self.q_sp
-        if qd[0] != qd[0]:
-            return (math.nan, math.nan, math.nan)
-        qd_red = q_from_two_vectors(q_dcm_z(q), q_dcm_z(qd))
-        if abs(qd_red[1]) > 1.0 - 1e-5 or abs(qd_red[2]) > 1.0 - 1e-5:
-            qd_red = qd
-        else:
-            qd_red = q_mul(qd_red, q)
-        # heading part of the setpoint: qd_red⁻¹ · qd = (cos(θ/2), 0, 0, sin(θ/2))
-        a, b, c, d = qd_red
         dw, dx, dy, dz = qd
+        if dw != dw:
+            return (math.nan, math.nan, math.nan)
+        qw, qx, qy, qz = q
+        # shortest rotation from the current body z to the desired one (both in NED), as
+        # q_from_two_vectors(q_dcm_z(q), q_dcm_z(qd)), inlined
+        s0 = 2.0 * (qx * qz + qw * qy)
+        s1 = 2.0 * (qy * qz - qw * qx)
+        s2 = qw * qw - qx * qx - qy * qy + qz * qz
+        d0 = 2.0 * (dx * dz + dw * dy)
+        d1 = 2.0 * (dy * dz - dw * dx)
+        d2 = dw * dw - dx * dx - dy * dy + dz * dz
+        cx = s1 * d2 - s2 * d1
+        cy = s2 * d0 - s0 * d2
+        cz = s0 * d1 - s1 * d0
+        dot = s0 * d0 + s1 * d1 + s2 * d2
+        if dot < 0.0 and _sqrt(cx * cx + cy * cy + cz * cz) < 1e-5:
+            rw, rx, ry, rz = q_from_two_vectors((s0, s1, s2), (d0, d1, d2))
+        else:
+            rw = dot + _sqrt((s0 * s0 + s1 * s1 + s2 * s2) * (d0 * d0 + d1 * d1 + d2 * d2))
+            n = _sqrt(rw * rw + cx * cx + cy * cy + cz * cz)
+            if n < FLT_EPSILON or not _isfinite(n):
+                rw, rx, ry, rz = 1.0, 0.0, 0.0, 0.0
+            else:
+                rw, rx, ry, rz = rw / n, cx / n, cy / n, cz / n
+        if abs(rx) > 1.0 - 1e-5 or abs(ry) > 1.0 - 1e-5:
+            a, b, c, d = qd
+        else:  # qd_red = r · q
+            a = rw * qw - rx * qx - ry * qy - rz * qz
+            b = rw * qx + rx * qw + ry * qz - rz * qy
+            c = rw * qy - rx * qz + ry * qw + rz * qx
+            d = rw * qz + rx * qy - ry * qx + rz * qw
+        # heading part of the setpoint: qd_red⁻¹ · qd = (cos(θ/2), 0, 0, sin(θ/2))
         mw = a * dw + b * dx + c * dy + d * dz
         mz = a * dz - b * dy + c * dx - d * dw
         if mw < 0.0:
             mw, mz = -mw, -mz
         w = self.yaw_weight
-        mw = min(max(mw, -1.0), 1.0)
-        mz = min(max(mz, -1.0), 1.0)
-        cw = math.cos(w * math.acos(mw))
-        sw = math.sin(w * math.asin(mz))
+        # min(max(m, -1), 1), NaN passing through as with the builtins
+        mw = -1.0 if -1.0 > mw else mw
+        mw = 1.0 if 1.0 < mw else mw
+        mz = -1.0 if -1.0 > mz else mz
+        mz = 1.0 if 1.0 < mz else mz
+        cw = _cos(w * _acos(mw))
+        sw = _sin(w * _asin(mz))
         # weighted setpoint qd' = qd_red · (cw, 0, 0, sw), then qe = q⁻¹ · qd'
         tw, tx, ty, tz = a * cw - d * sw, b * cw + c * sw, c * cw - b * sw, a * sw + d * cw
-        qw, qx, qy, qz = q
         ew = qw * tw + qx * tx + qy * ty + qz * tz
         ex = qw * tx - qx * tw - qy * tz + qz * ty
         ey = qw * ty + qx * tz - qy * tw - qz * tx
@@ -102,8 +129,12 @@ class AttitudeControl:
             r0 += 2.0 * (qx * qz - qw * qy) * ff
             r1 += 2.0 * (qy * qz + qw * qx) * ff
             r2 += (qw * qw - qx * qx - qy * qy + qz * qz) * ff
-        lim = self.rate_limit
-        return (min(max(r0, -lim[0]), lim[0]), min(max(r1, -lim[1]), lim[1]), min(max(r2, -lim[2]), lim[2]))
+        l0, l1, l2 = self.rate_limit
+        # min(max(r, -l), l) with the builtins' NaN behaviour (a NaN r passes through)
+        r0 = -l0 if -l0 > r0 else r0
+        r1 = -l1 if -l1 > r1 else r1
+        r2 = -l2 if -l2 > r2 else r2
+        return (l0 if l0 < r0 else r0, l1 if l1 < r1 else r1, l2 if l2 < r2 else r2)
 
 
 class MulticopterAttitudeControl:
@@ -131,6 +162,7 @@ class MulticopterAttitudeControl:
         self._mode = VehicleControlMode(0)
         self._rotary_wing = True
         self._thrust_body: Vec3 = (0.0, 0.0, 0.0)
+        self._rates_sp_pub = bus.advertise(vehicle_rates_setpoint)
 
     def _update_params(self) -> None:
         p = self._params
@@ -159,5 +191,4 @@ class MulticopterAttitudeControl:
         if not (self._mode.flag_control_attitude_enabled and self._rotary_wing):
             return
         r0, r1, r2 = self.control.update(att.q)
-        self._bus.publish(vehicle_rates_setpoint,
-                          VehicleRatesSetpoint(now_us, r0, r1, r2, self._thrust_body))
+        self._rates_sp_pub.publish(VehicleRatesSetpoint(now_us, r0, r1, r2, self._thrust_body))

@@ -14,6 +14,7 @@ from fcu.msg._types import Quat, Vec3
 FLT_EPSILON = 1.1920929e-07
 ONE_G = 9.80665
 """m/s², PX4's CONSTANTS_ONE_G."""
+_TWO_PI = 2.0 * math.pi
 
 
 def is_finite3(v: Vec3) -> bool:
@@ -166,14 +167,28 @@ def bodyz_to_attitude(body_z: Vec3, yaw_sp: float) -> Quat:
     byx = bzy * bxz - bzz * bxy
     byy = bzz * bxx - bzx * bxz
     byz = bzx * bxy - bzy * bxx
-    return q_normalized(q_from_dcm_columns((bxx, bxy, bxz), (byx, byy, byz), (bzx, bzy, bzz)))
+    tr = bxx + byy + bzz
+    if not tr > 0.0:
+        return q_normalized(q_from_dcm_columns((bxx, bxy, bxz), (byx, byy, byz), (bzx, bzy, bzz)))
+    # q_normalized(q_from_dcm_columns(...)) for a positive trace, inlined
+    s = math.sqrt(tr + 1.0)
+    w = s * 0.5
+    s = 0.5 / s
+    x, y, z = (byz - bzy) * s, (bzx - bxz) * s, (bxy - byx) * s
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if n < FLT_EPSILON or not math.isfinite(n):
+        return (1.0, 0.0, 0.0, 0.0)
+    return (w / n, x / n, y / n, z / n)
 
 
 def limit_tilt(body_unit: Vec3, world_unit: Vec3, max_angle: float) -> Vec3:
     """Rotate ``body_unit`` towards ``world_unit`` so the angle between them is ≤ max_angle (rad)."""
     dot = body_unit[0] * world_unit[0] + body_unit[1] * world_unit[1] + body_unit[2] * world_unit[2]
-    angle = math.acos(max(-1.0, min(1.0, dot)))
-    angle = min(angle, max_angle)
+    # acos(max(-1, min(1, dot))) and min(angle, max_angle), with the builtins' NaN behaviour
+    c = 1.0 if not dot < 1.0 else dot
+    angle = math.acos(c if c > -1.0 else -1.0)
+    if max_angle < angle:
+        angle = max_angle
     rx = body_unit[0] - dot * world_unit[0]
     ry = body_unit[1] - dot * world_unit[1]
     rz = body_unit[2] - dot * world_unit[2]
@@ -264,12 +279,15 @@ class VelocityDerivative:
             raw = 0.0
             self._init = True
         self._prev = value
-        if self.cutoff_hz <= 0.0:
+        fc = self.cutoff_hz
+        if fc <= 0.0:
             self._state = raw
             return raw
-        if not math.isfinite(self._state):
-            self._state = raw
-        b = 2.0 * math.pi * self.cutoff_hz * dt
+        state = self._state
+        if state - state != 0.0:  # not finite
+            state = raw
+        b = _TWO_PI * fc * dt
         a = b / (1.0 + b)
-        self._state = a * raw + (1.0 - a) * self._state
-        return self._state if self._init else 0.0
+        state = a * raw + (1.0 - a) * state
+        self._state = state
+        return state

@@ -33,6 +33,8 @@ from fcu.msg.topics import (
 from fcu.params import Parameters
 
 _isfinite = math.isfinite
+_RAMPUP = TakeoffState.RAMPUP
+_FLIGHT = TakeoffState.FLIGHT
 
 
 def _add_if_not_nan(sp: float, add: float) -> float:
@@ -140,50 +142,92 @@ class PositionControl:
 
     def _position_control(self) -> None:
         ps, vs, pos, kp = self.pos_sp, self.vel_sp, self.pos, self.gain_pos_p
-        vp = [(ps[i] - pos[i]) * kp[i] for i in range(3)]
-        for i in range(3):
-            vs[i] = _add_if_not_nan(vs[i], vp[i])
-            if not _isfinite(vp[i]):
-                vp[i] = 0.0
-        vs[0], vs[1] = constrain_xy((vp[0], vp[1]), (vs[0] - vp[0], vs[1] - vp[1]), self.lim_vel_horizontal)
-        vz = vs[2]
+        f = _isfinite
+        vp0 = (ps[0] - pos[0]) * kp[0]
+        vp1 = (ps[1] - pos[1]) * kp[1]
+        vp2 = (ps[2] - pos[2]) * kp[2]
+        v0, v1, v2 = vs
+        # PX4 addIfNotNan, then a NaN position term counts as 0 below
+        if f(vp0):
+            v0 = v0 + vp0 if f(v0) else vp0
+        else:
+            v0 = v0 if f(v0) else vp0
+            vp0 = 0.0
+        if f(vp1):
+            v1 = v1 + vp1 if f(v1) else vp1
+        else:
+            v1 = v1 if f(v1) else vp1
+            vp1 = 0.0
+        if f(vp2):
+            v2 = v2 + vp2 if f(v2) else vp2
+        else:
+            v2 = v2 if f(v2) else vp2
+        vs[0], vs[1] = constrain_xy((vp0, vp1), (v0 - vp0, v1 - vp1), self.lim_vel_horizontal)
         lo, hi = -self.lim_vel_up, self.lim_vel_down
-        vs[2] = lo if vz < lo else (hi if vz > hi else vz)
+        vs[2] = lo if v2 < lo else (hi if v2 > hi else v2)
 
     def _velocity_control(self, dt: float) -> None:
         vs, vel, vel_dot, acs = self.vel_sp, self.vel, self.vel_dot, self.acc_sp
         kp, ki, kd, vi = self.gain_vel_p, self.gain_vel_i, self.gain_vel_d, self.vel_int
-        err = [vs[i] - vel[i] for i in range(3)]
-        for i in range(3):
-            acs[i] = _add_if_not_nan(acs[i], err[i] * kp[i] + vi[i] - vel_dot[i] * kd[i])
+        f = _isfinite
+        e0 = vs[0] - vel[0]
+        e1 = vs[1] - vel[1]
+        e2 = vs[2] - vel[2]
+        a0 = e0 * kp[0] + vi[0] - vel_dot[0] * kd[0]
+        a1 = e1 * kp[1] + vi[1] - vel_dot[1] * kd[1]
+        a2 = e2 * kp[2] + vi[2] - vel_dot[2] * kd[2]
+        s0, s1, s2 = acs
+        if f(s0):
+            a0 = s0 + a0 if f(a0) else s0
+        if f(s1):
+            a1 = s1 + a1 if f(a1) else s1
+        if f(s2):
+            a2 = s2 + a2 if f(a2) else s2
+        acs[0] = a0
+        acs[1] = a1
+        acs[2] = a2
 
         self._acceleration_control()
         thr = self.thr_sp
-        if (thr[2] >= -self.lim_thr_min and err[2] >= 0.0) or (thr[2] <= -self.lim_thr_max and err[2] <= 0.0):
-            err[2] = 0.0
+        t0, t1, t2 = thr
+        thr_min, thr_max = self.lim_thr_min, self.lim_thr_max
+        if (t2 >= -thr_min and e2 >= 0.0) or (t2 <= -thr_max and e2 <= 0.0):
+            e2 = 0.0
 
-        thr_xy_norm = math.hypot(thr[0], thr[1])
-        thr_max_sq = self.lim_thr_max * self.lim_thr_max
-        alloc_xy = min(thr_xy_norm, self.lim_thr_xy_margin)
-        thr[2] = max(thr[2], -math.sqrt(max(thr_max_sq - alloc_xy * alloc_xy, 0.0)))
-        thr_max_xy_sq = thr_max_sq - thr[2] * thr[2]
+        thr_xy_norm = math.hypot(t0, t1)
+        thr_max_sq = thr_max * thr_max
+        margin = self.lim_thr_xy_margin
+        alloc_xy = margin if margin < thr_xy_norm else thr_xy_norm
+        m = thr_max_sq - alloc_xy * alloc_xy
+        m = -math.sqrt(0.0 if 0.0 > m else m)
+        if m > t2:
+            t2 = m
+        thr_max_xy_sq = thr_max_sq - t2 * t2
         thr_max_xy = math.sqrt(thr_max_xy_sq) if thr_max_xy_sq > 0.0 else 0.0
         if thr_xy_norm > thr_max_xy:
-            thr[0] = thr[0] / thr_xy_norm * thr_max_xy
-            thr[1] = thr[1] / thr_xy_norm * thr_max_xy
+            t0 = t0 / thr_xy_norm * thr_max_xy
+            t1 = t1 / thr_xy_norm * thr_max_xy
+        thr[0] = t0
+        thr[1] = t1
+        thr[2] = t2
 
         k = ONE_G / self.hover_thrust
-        ax_prod, ay_prod = thr[0] * k, thr[1] * k
-        if acs[0] * acs[0] + acs[1] * acs[1] > ax_prod * ax_prod + ay_prod * ay_prod:
+        ax_prod, ay_prod = t0 * k, t1 * k
+        if a0 * a0 + a1 * a1 > ax_prod * ax_prod + ay_prod * ay_prod:
             arw = 2.0 / kp[0]
-            err[0] -= arw * (acs[0] - ax_prod)
-            err[1] -= arw * (acs[1] - ay_prod)
+            e0 -= arw * (a0 - ax_prod)
+            e1 -= arw * (a1 - ay_prod)
 
-        for i in range(3):
-            e = err[i]
-            if _isfinite(e):
-                vi[i] += e * ki[i] * dt
-        vi[2] = min(max(vi[2], -ONE_G), ONE_G)
+        if f(e0):
+            vi[0] += e0 * ki[0] * dt
+        if f(e1):
+            vi[1] += e1 * ki[1] * dt
+        if f(e2):
+            vi[2] += e2 * ki[2] * dt
+        v = vi[2]
+        if -ONE_G > v:
+            v = -ONE_G
+        vi[2] = ONE_G if ONE_G < v else v
 
     def _acceleration_control(self) -> None:
         acs = self.acc_sp
@@ -205,13 +249,13 @@ class PositionControl:
 
     def _update_successful(self) -> bool:
         ps, vs, pos, vel, vd = self.pos_sp, self.vel_sp, self.pos, self.vel, self.vel_dot
-        for i in range(3):
-            if _isfinite(ps[i]) and not _isfinite(pos[i]):
-                return False
-            if _isfinite(vs[i]) and not (_isfinite(vel[i]) and _isfinite(vd[i])):
-                return False
+        f = _isfinite
+        if ((f(ps[0]) and not f(pos[0])) or (f(ps[1]) and not f(pos[1])) or (f(ps[2]) and not f(pos[2]))
+                or (f(vs[0]) and not (f(vel[0]) and f(vd[0]))) or (f(vs[1]) and not (f(vel[1]) and f(vd[1])))
+                or (f(vs[2]) and not (f(vel[2]) and f(vd[2])))):
+            return False
         a, t = self.acc_sp, self.thr_sp
-        return all(_isfinite(x) for x in (a[0], a[1], a[2], t[0], t[1], t[2]))
+        return f(a[0]) and f(a[1]) and f(a[2]) and f(t[0]) and f(t[1]) and f(t[2])
 
     # --- outputs -------------------------------------------------------------------------------
     def attitude_setpoint(self) -> tuple[Quat, Vec3, float]:
@@ -302,6 +346,11 @@ class MulticopterPositionControl:
         self._tilt_limit = 0.0
         self._latched_yaw = NAN
         self._p: dict[str, float] = {}
+        self._tilt_air_rad = self._tilt_lnd_rad = 0.0
+        self._thr_min_flying = self._thr_min_ground = 10e-4
+        self._vel_dn_max = 0.0
+        self._lpos_sp_pub = bus.advertise(vehicle_local_position_setpoint)
+        self._att_sp_pub = bus.advertise(vehicle_attitude_setpoint)
 
     def _update_params(self) -> None:
         prm = self._params
@@ -317,6 +366,11 @@ class MulticopterPositionControl:
         p["MPC_LAND_SPEED"] = min(p["MPC_LAND_SPEED"], p["MPC_Z_VEL_MAX_DN"])
         p["MPC_TKO_SPEED"] = min(p["MPC_TKO_SPEED"], p["MPC_Z_VEL_MAX_UP"])
         self._p = p
+        self._tilt_air_rad = math.radians(p["MPC_TILTMAX_AIR"])
+        self._thr_min_flying = max(p["MPC_THR_MIN"], 10e-4)
+        self._thr_min_ground = max(0.0, 10e-4)
+        self._vel_dn_max = max(p["MPC_Z_VEL_MAX_DN"], 0.0)
+        self._tilt_lnd_rad = math.radians(p["MPC_TILTMAX_LND"])
         c = self.control
         c.set_position_gains((p["MPC_XY_P"], p["MPC_XY_P"], p["MPC_Z_P"]))
         c.set_velocity_gains((p["MPC_XY_VEL_P_ACC"], p["MPC_XY_VEL_P_ACC"], p["MPC_Z_VEL_P_ACC"]),
@@ -423,30 +477,35 @@ class MulticopterPositionControl:
                     or (_isfinite(sp.velocity[2]) and sp.velocity[2] < -0.3)
                     or (_isfinite(sp.acceleration[2]) and sp.acceleration[2] < -0.3))
         state = tk.update_state(armed, self._land.landed, want, False, sample_us)
-        not_taken_off = state < TakeoffState.RAMPUP
-        flying = state >= TakeoffState.FLIGHT
+        not_taken_off = state < _RAMPUP
+        flying = state >= _FLIGHT
         if not flying:
             c.set_hover_thrust(p["MPC_THR_HOVER"])
-        if state == TakeoffState.RAMPUP:
+        if state == _RAMPUP:
             a = sp.acceleration
             sp.acceleration = (a[0], a[1], NAN)
         if not_taken_off or (flying and self._land.ground_contact):
             sp = self._setpoint = _Setpoint(sample_us, acceleration=(0.0, 0.0, 100.0))
             c.reset_integral()
 
-        tilt_target = math.radians(p["MPC_TILTMAX_AIR"] if flying else p["MPC_TILTMAX_LND"])
+        tilt_target = self._tilt_air_rad if flying else self._tilt_lnd_rad
         step = 0.2 * dt
         d = tilt_target - self._tilt_limit
         self._tilt_limit += step if d > step else (-step if d < -step else d)
-        c.set_tilt_limit(self._tilt_limit)
+        c.lim_tilt = self._tilt_limit
 
         if mode.flag_control_offboard_enabled or flying:
             speed_up = tk.update_ramp(dt, p["MPC_Z_VEL_MAX_UP"])
         else:
             speed_up = tk.update_ramp(dt, p["MPC_TKO_SPEED"])
-        c.set_thrust_limits(p["MPC_THR_MIN"] if flying else 0.0, p["MPC_THR_MAX"])
-        c.set_velocity_limits(p["MPC_XY_VEL_MAX"], min(speed_up, p["MPC_Z_VEL_MAX_UP"]),
-                              max(p["MPC_Z_VEL_MAX_DN"], 0.0))
+        # = c.set_thrust_limits(MPC_THR_MIN if flying else 0, MPC_THR_MAX) and
+        # c.set_velocity_limits(MPC_XY_VEL_MAX, min(speed_up, MPC_Z_VEL_MAX_UP), max(MPC_Z_VEL_MAX_DN, 0))
+        # with the per-parameter-generation parts precomputed
+        c.lim_thr_min = self._thr_min_flying if flying else self._thr_min_ground
+        c.lim_thr_max = p["MPC_THR_MAX"]
+        c.lim_vel_horizontal = p["MPC_XY_VEL_MAX"]
+        c.lim_vel_up = min(speed_up, p["MPC_Z_VEL_MAX_UP"])
+        c.lim_vel_down = self._vel_dn_max
 
         yaw = sp.yaw
         if self.latch_nan_yaw:
@@ -464,10 +523,9 @@ class MulticopterPositionControl:
             c.set_velocity_limits(p["MPC_XY_VEL_MAX"], p["MPC_Z_VEL_MAX_UP"], p["MPC_Z_VEL_MAX_DN"])
             c.update(dt)
 
-        bus = self._bus
-        bus.publish(vehicle_local_position_setpoint, c.local_position_setpoint(now_us))
+        self._lpos_sp_pub.publish(c.local_position_setpoint(now_us))
         q, thrust_body, yaw_rate = c.attitude_setpoint()
-        bus.publish(vehicle_attitude_setpoint, VehicleAttitudeSetpoint(now_us, q, thrust_body, yaw_rate))
+        self._att_sp_pub.publish(VehicleAttitudeSetpoint(now_us, q, thrust_body, yaw_rate))
 
     @property
     def takeoff_state(self) -> TakeoffState:

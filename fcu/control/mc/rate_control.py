@@ -22,6 +22,7 @@ from fcu.msg.topics import (
 from fcu.params import Parameters
 
 _I_FACTOR_RATE = math.radians(400.0)
+_isfinite = math.isfinite
 
 
 class RateControl:
@@ -64,30 +65,49 @@ class RateControl:
     def update(self, rates_frd: Vec3, rates_sp_frd: Vec3, angular_accel_frd: Vec3, dt_s: float,
                landed: bool) -> Vec3:
         """Torque setpoint (normalised) for measured rates, rate setpoint (rad/s) and ω̇ (rad/s²)."""
-        gp, gi, gd, gff = self.gain_p, self.gain_i, self.gain_d, self.gain_ff
+        gp0, gp1, gp2 = self.gain_p
+        gd0, gd1, gd2 = self.gain_d
+        gf0, gf1, gf2 = self.gain_ff
         integ = self.integral
-        e0 = rates_sp_frd[0] - rates_frd[0]
-        e1 = rates_sp_frd[1] - rates_frd[1]
-        e2 = rates_sp_frd[2] - rates_frd[2]
-        out = (gp[0] * e0 + integ[0] - gd[0] * angular_accel_frd[0] + gff[0] * rates_sp_frd[0],
-               gp[1] * e1 + integ[1] - gd[1] * angular_accel_frd[1] + gff[1] * rates_sp_frd[1],
-               gp[2] * e2 + integ[2] - gd[2] * angular_accel_frd[2] + gff[2] * rates_sp_frd[2])
+        i0, i1, i2 = integ
+        s0, s1, s2 = rates_sp_frd
+        w0, w1, w2 = rates_frd
+        d0, d1, d2 = angular_accel_frd
+        e0 = s0 - w0
+        e1 = s1 - w1
+        e2 = s2 - w2
+        out = (gp0 * e0 + i0 - gd0 * d0 + gf0 * s0,
+               gp1 * e1 + i1 - gd1 * d1 + gf1 * s1,
+               gp2 * e2 + i2 - gd2 * d2 + gf2 * s2)
         if not landed:
-            lim = self.integrator_limit
-            sp, sn = self.sat_pos, self.sat_neg
-            for i, e in ((0, e0), (1, e1), (2, e2)):
-                if sp[i] and e > 0.0:
-                    e = 0.0
-                if sn[i] and e < 0.0:
-                    e = 0.0
-                f = e / _I_FACTOR_RATE
-                f = 1.0 - f * f
-                if f < 0.0:
-                    f = 0.0
-                v = integ[i] + f * gi[i] * e * dt_s
-                if math.isfinite(v):
-                    li = lim[i]
-                    integ[i] = li if v > li else (-li if v < -li else v)
+            gi0, gi1, gi2 = self.gain_i
+            l0, l1, l2 = self.integrator_limit
+            sp0, sp1, sp2 = self.sat_pos
+            sn0, sn1, sn2 = self.sat_neg
+            k = _I_FACTOR_RATE
+            # per axis: no windup into a saturated direction, gain reduced for large errors,
+            # a non-finite result dropped (v - v is 0 only for finite v), clamp to the limit
+            if (sp0 and e0 > 0.0) or (sn0 and e0 < 0.0):
+                e0 = 0.0
+            f = e0 / k
+            f = 1.0 - f * f
+            v = i0 + (f if f > 0.0 else 0.0) * gi0 * e0 * dt_s
+            if v - v == 0.0:
+                integ[0] = l0 if v > l0 else (-l0 if v < -l0 else v)
+            if (sp1 and e1 > 0.0) or (sn1 and e1 < 0.0):
+                e1 = 0.0
+            f = e1 / k
+            f = 1.0 - f * f
+            v = i1 + (f if f > 0.0 else 0.0) * gi1 * e1 * dt_s
+            if v - v == 0.0:
+                integ[1] = l1 if v > l1 else (-l1 if v < -l1 else v)
+            if (sp2 and e2 > 0.0) or (sn2 and e2 < 0.0):
+                e2 = 0.0
+            f = e2 / k
+            f = 1.0 - f * f
+            v = i2 + (f if f > 0.0 else 0.0) * gi2 * e2 * dt_s
+            if v - v == 0.0:
+                integ[2] = l2 if v > l2 else (-l2 if v < -l2 else v)
         return out
 
 
@@ -125,6 +145,8 @@ class MulticopterRateControl:
         self._rates_sp: Vec3 = (0.0, 0.0, 0.0)
         self._thrust_sp: Vec3 = (0.0, 0.0, 0.0)
         self._last_sample_us = 0
+        self._thrust_pub = bus.advertise(vehicle_thrust_setpoint)
+        self._torque_pub = bus.advertise(vehicle_torque_setpoint)
 
     def _update_params(self) -> None:
         p = self._params
@@ -164,9 +186,9 @@ class MulticopterRateControl:
         control = self.control
         sp = self._rates_sp_sub.update()
         if sp is not None:
-            self._rates_sp = (sp.roll if math.isfinite(sp.roll) else rates[0],
-                              sp.pitch if math.isfinite(sp.pitch) else rates[1],
-                              sp.yaw if math.isfinite(sp.yaw) else rates[2])
+            self._rates_sp = (sp.roll if _isfinite(sp.roll) else rates[0],
+                              sp.pitch if _isfinite(sp.pitch) else rates[1],
+                              sp.yaw if _isfinite(sp.yaw) else rates[2])
             self._thrust_sp = sp.thrust_body
             if sp.reset_integral:
                 control.reset_integral()
@@ -188,10 +210,12 @@ class MulticopterRateControl:
 
         tx, ty, tz = control.update(rates, self._rates_sp, gyro.xyz_derivative, dt,
                                     self._maybe_landed or self._landed)
-        if math.isfinite(tz):
+        if tz - tz == 0.0:  # finite
             tz = self._yaw_lpf.update(tz, dt)
-        torque = (tx if math.isfinite(tx) else 0.0, ty if math.isfinite(ty) else 0.0,
-                  tz if math.isfinite(tz) else 0.0)
-        bus = self._bus
-        bus.publish(vehicle_thrust_setpoint, VehicleThrustSetpoint(now_us, sample_us, self._thrust_sp))
-        bus.publish(vehicle_torque_setpoint, VehicleTorqueSetpoint(now_us, sample_us, torque))
+            if tz - tz != 0.0:
+                tz = 0.0
+        else:
+            tz = 0.0
+        torque = (tx if tx - tx == 0.0 else 0.0, ty if ty - ty == 0.0 else 0.0, tz)
+        self._thrust_pub.publish(VehicleThrustSetpoint(now_us, sample_us, self._thrust_sp))
+        self._torque_pub.publish(VehicleTorqueSetpoint(now_us, sample_us, torque))

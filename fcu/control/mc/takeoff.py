@@ -17,6 +17,13 @@ class TakeoffState(IntEnum):
     FLIGHT = 4
 
 
+_DISARMED = TakeoffState.DISARMED
+_SPOOLUP = TakeoffState.SPOOLUP
+_READY = TakeoffState.READY_FOR_TAKEOFF
+_RAMPUP = TakeoffState.RAMPUP
+_FLIGHT = TakeoffState.FLIGHT
+
+
 class TakeoffHandling:
     """disarmed → spoolup (COM_SPOOLUP_TIME after arming) → ready_for_takeoff → rampup (when a
     climb is wanted) → flight (ramp done) → ready_for_takeoff again when landed.
@@ -50,30 +57,31 @@ class TakeoffHandling:
         spooled_up = armed and (now_us - self._armed_since_us) * 1e-6 >= self.spoolup_time_s
 
         s = self.state
-        if s == TakeoffState.DISARMED and armed:
-            s = TakeoffState.SPOOLUP
-        if s == TakeoffState.SPOOLUP and spooled_up:
-            s = TakeoffState.READY_FOR_TAKEOFF
-        if s == TakeoffState.READY_FOR_TAKEOFF and want_takeoff:
-            s = TakeoffState.RAMPUP
+        if s == _DISARMED and armed:
+            s = _SPOOLUP
+        if s == _SPOOLUP and spooled_up:
+            s = _READY
+        if s == _READY and want_takeoff:
+            s = _RAMPUP
             self._ramp_progress = 0.0
-        if s == TakeoffState.RAMPUP and self._ramp_progress >= 1.0:
-            s = TakeoffState.FLIGHT
-        if s == TakeoffState.FLIGHT and landed:
-            s = TakeoffState.READY_FOR_TAKEOFF
+        if s == _RAMPUP and self._ramp_progress >= 1.0:
+            s = _FLIGHT
+        if s == _FLIGHT and landed:
+            s = _READY
         if armed and skip_takeoff:
-            s = TakeoffState.FLIGHT
+            s = _FLIGHT
         if not armed:
-            s = TakeoffState.DISARMED
+            s = _DISARMED
         self.state = s
         return s
 
     def update_ramp(self, dt_s: float, takeoff_desired_vz: float) -> float:
         """The upward velocity limit (m/s, positive = up) to apply this cycle."""
         limit = takeoff_desired_vz
-        if self.state < TakeoffState.RAMPUP:
+        state = self.state
+        if state < _RAMPUP:
             limit = self._ramp_vz_init
-        if self.state == TakeoffState.RAMPUP:
+        if state == _RAMPUP:
             if self.ramp_time_s > dt_s:
                 self._ramp_progress += dt_s / self.ramp_time_s
             else:

@@ -201,3 +201,24 @@ def test_reversible_motor_may_go_negative(params) -> None:
     a = ControlAllocation(b, [-1.0, 0.0, 0.0, 0.0], [1.0] * 4, AllocationMethod.PSEUDO_INVERSE)
     u = a.allocate((0.0, 0.0, 0.0), (0.0, 0.0, 0.2))  # downward thrust
     assert u[0] == pytest.approx(-0.2) and u[1:] == [0.0, 0.0, 0.0]
+
+
+def test_unrolled_unsaturated_path_gives_the_same_floats_as_the_generic_path(params):
+    import random
+
+    fast = _alloc(params)
+    slow = _alloc(params)
+    assert fast._fast is not None
+    slow._fast = None
+    rng = random.Random(4)
+    cases = [((0.0, 0.0, 0.0), (0.0, 0.0, -0.5)), ((math.nan, 0.0, 0.0), (0.0, 0.0, -0.5)),
+             ((0.0, 0.0, 0.0), (0.0, 0.0, math.nan)), ((0.3, -0.2, 0.2), (0.0, 0.0, -0.9))]
+    cases += [((rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)),
+               (0.0, 0.0, rng.uniform(-1.0, 0.0))) for _ in range(300)]
+    hits = 0
+    for torque, thrust in cases:
+        a, b = fast.allocate(torque, thrust), slow.allocate(torque, thrust)
+        assert [repr(x) for x in a] == [repr(x) for x in b], (torque, thrust)
+        assert fast.saturated == slow.saturated
+        hits += not slow.saturated
+    assert 0 < hits < len(cases)  # both branches exercised

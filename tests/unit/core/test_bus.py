@@ -40,3 +40,32 @@ def test_same_name_different_type_is_rejected():
     bus.subscribe(vehicle_status)
     with pytest.raises(TypeError):
         bus.subscribe(Topic("vehicle_status", MavlinkLog))
+
+
+def test_latest_value_topic_update_returns_newest_once():
+    bus = Bus()
+    sub = bus.subscribe(vehicle_status)
+    assert sub.update() is None and sub.peek() is None and bus.latest(vehicle_status) is None
+    for t in (1, 2, 3):
+        bus.publish(vehicle_status, VehicleStatus(timestamp_us=t))
+    assert sub.update().timestamp_us == 3  # queue length 1: only the newest
+    assert sub.update() is None
+    assert sub.peek().timestamp_us == 3 and bus.latest(vehicle_status).timestamp_us == 3
+
+
+def test_advertised_publication_is_the_same_as_bus_publish():
+    bus = Bus()
+    pub = bus.advertise(vehicle_status)
+    sub = bus.subscribe(vehicle_status)
+    qpub, qsub = bus.advertise(mavlink_log), bus.subscribe(mavlink_log)
+    assert pub.topic is vehicle_status and bus.generation(vehicle_status) == 0
+    pub.publish(VehicleStatus(timestamp_us=5))
+    bus.publish(vehicle_status, VehicleStatus(timestamp_us=6))
+    pub.publish(VehicleStatus(timestamp_us=7))
+    assert bus.generation(vehicle_status) == 3 and sub.update().timestamp_us == 7
+    for i in range(3):
+        qpub.publish(MavlinkLog(timestamp_us=i, text=str(i)))
+    assert [qsub.update().timestamp_us for _ in range(3)] == [0, 1, 2]
+    with pytest.raises(TypeError):
+        pub.publish(MavlinkLog(timestamp_us=0, text="x"))
+    assert bus.generation(vehicle_status) == 3

@@ -290,3 +290,44 @@ def test_reset_rejects_non_finite():
         m.reset((0.0, float("nan"), 0.0))
     with pytest.raises(ValueError):
         m.reset(yaw=float("inf"))
+
+
+def _reference_rotor_sum(m: Multicopter, cmds, alpha: float) -> tuple[float, ...]:
+    """The rotor lag and force/moment sums written as a plain loop (what step unrolls)."""
+    sums = [0.0] * 6
+    for i, coef in enumerate(m._coef):
+        c = cmds[i] if i < len(cmds) else 0.0
+        c = 0.0 if not c > 0.0 else min(c, 1.0)
+        m._u[i] += alpha * (c - m._u[i])
+        for k in range(6):
+            sums[k] += coef[k] * m._u[i]
+    return tuple(sums)
+
+
+@pytest.mark.parametrize("axis", [(0.0, 0.0, -1.0), (0.2, -0.1, -1.0)])
+def test_unrolled_rotor_sum_matches_the_loop(axis):
+    rotors = tuple(Rotor(r.position_frd, axis, r.km) for r in GENERIC_QUAD_X)
+    a, b = Multicopter(MulticopterConfig(rotors=rotors)), Multicopter(MulticopterConfig(rotors=rotors))
+    cmds = (0.3, 1.7, math.nan, -0.2, 0.9)
+    for _ in range(5):
+        got = a._rotor_sum(cmds, a._u, 0.05)
+        want = _reference_rotor_sum(b, cmds, 0.05)
+        cols = (2, 3, 4, 5) if a._upright else range(6)
+        assert got == tuple(want[k] for k in cols)
+        assert a._u == b._u
+    assert a._upright == (axis == (0.0, 0.0, -1.0))
+
+
+def test_diagonal_inertia_shortcut_matches_the_full_product():
+    a, b = Multicopter(), Multicopter()
+    assert a._diagonal
+    b._diagonal = False
+    for m in (a, b):
+        m.reset((0.0, 0.0, -10.0))
+        m.set_motor_outputs([0.5] * 4)
+    for k in range(400):
+        cmds = (0.55, 0.45 + 0.0005 * k, 0.6, 0.4)
+        a.step(cmds, DT)
+        b.step(cmds, DT)
+    assert a.rates_frd == b.rates_frd and a.q == b.q and a.position_ned == b.position_ned
+    assert abs(a.rates_frd[2]) > 0.1  # the gyroscopic and yaw terms were exercised
