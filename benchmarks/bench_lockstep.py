@@ -3,7 +3,8 @@
 Runs a simulated quad (all modules at PX4's rates, both PX4 SITL MAVLink links streaming on
 UDP loopback: the GCS link to a port nobody reads, the offboard link to a pymavlink client)
 through: boot, arm in Offboard, a 5 m climb and hover, the client streaming a setpoint at 20 Hz
-and reading everything it is sent. Prints the median of several runs. ``--no-links``: one
+and reading everything it is sent (raw bytes; ``--decode`` also parses them with pymavlink,
+which costs the client ~10 µs per tick — the client's cost, not the emulator's). Prints the median of several runs. ``--no-links``: one
 onboard link only.
 
     .venv/bin/python benchmarks/bench_lockstep.py [--seconds 30] [--runs 5] [--no-links]
@@ -26,7 +27,17 @@ from hil.runner import SimulatedVehicle  # noqa: E402
 from tests.scenario.harness import Client  # noqa: E402
 
 
-def one_run(seconds: float, with_links: bool, instance: int) -> tuple[float, float]:
+def drain(sock) -> int:
+    """Read (without decoding) everything the vehicle sent; returns the byte count."""
+    n = 0
+    while True:
+        try:
+            n += len(sock.recv(65535))
+        except BlockingIOError:
+            return n
+
+
+def one_run(seconds: float, with_links: bool, instance: int, decode: bool) -> tuple[float, float, int]:
     if with_links:
         links = EndpointConfig.sitl(instance).open()
         api = links[1]
@@ -44,18 +55,23 @@ def one_run(seconds: float, with_links: bool, instance: int) -> tuple[float, flo
     client.send(mav.command_long_encode(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0))
     vehicle.run_for(0.05)
     client.send(mav.command_long_encode(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0))
+    client.poll()
     t0 = time.perf_counter()
     sim0 = vehicle.now_us
+    received = 0
     for _ in range(round(seconds * 20)):
         client.send(sp)
         vehicle.run_for(0.05)
-        client.poll()
+        if decode:
+            client.poll()
+        else:
+            received += drain(client.sock)
     wall = time.perf_counter() - t0
     sim = (vehicle.now_us - sim0) / 1e6
     z = vehicle.local_position.z
     vehicle.close()
     client.close()
-    return sim / wall, z
+    return sim / wall, z, received
 
 
 def main() -> None:
@@ -63,12 +79,15 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--no-links", action="store_true", help="only the client's link, no SITL links")
+    ap.add_argument("--decode", action="store_true",
+                    help="the client also decodes every message with pymavlink (counts its cost too)")
     args = ap.parse_args()
     speeds = []
     for i in range(args.runs):
-        rtf, z = one_run(args.seconds, not args.no_links, instance=20 + i)
+        rtf, z, received = one_run(args.seconds, not args.no_links, 20 + i, args.decode)
         speeds.append(rtf)
-        print(f"run {i + 1}: {rtf:7.1f}x real time (z = {z:.2f} m)")
+        rx = "" if args.decode else f", client received {received / args.seconds / 1000:.1f} kB per sim s"
+        print(f"run {i + 1}: {rtf:7.1f}x real time (z = {z:.2f} m{rx})")
     print(f"lockstep, full stack{'' if args.no_links else ' + SITL MAVLink streams'}: "
           f"median {statistics.median(speeds):.1f}x real time "
           f"(min {min(speeds):.1f}, max {max(speeds):.1f}, {args.runs} runs of {args.seconds:g} s)")

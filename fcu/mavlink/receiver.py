@@ -58,8 +58,9 @@ from fcu.msg.offboard import (
     VehicleAttitudeSetpoint,
     VehicleRatesSetpoint,
 )
-from fcu.msg.status import NavState
+from fcu.msg.status import VEHICLE_TYPE_FIXED_WING, NavState
 from fcu.msg.telemetry import HEARTBEAT_TIMEOUT_US
+from fcu.offboard.doc_strict import report_violation, setpoint_violations
 from fcu.params import Parameters, ParamType, UnknownParameter
 from fcu.rc.mavlink_input import MavlinkManualControl
 
@@ -131,6 +132,7 @@ class MavlinkReceiver:
         self.sysid = 1
         self.compid = 1
         self.mav_type = 2
+        self.doc_strict = False
         self.forward_setpoints = True
         self.hash_check = True
         self._projection: tuple[float, float, object] | None = None
@@ -187,6 +189,7 @@ class MavlinkReceiver:
         self.compid = int(p["MAV_COMP_ID"])
         self.mav_type = int(p["MAV_TYPE"])
         self.forward_setpoints = bool(p["MAV_FWDEXTSP"])
+        self.doc_strict = bool(p["EMU_DOC_STRICT"]) if "EMU_DOC_STRICT" in p else False
         self.hash_check = bool(p["MAV_HASH_CHK_EN"]) if "MAV_HASH_CHK_EN" in p else True
         for link in self.links:
             link.mav.srcSystem = self.sysid
@@ -314,6 +317,14 @@ class MavlinkReceiver:
     def _setpoint_targets_us(self, msg: mavlink2.MAVLink_message) -> bool:
         return (self.forward_setpoints and msg.target_system in (0, self.sysid)
                 and msg.target_component in (0, self.compid))
+
+    def _check_documented(self, name: str, frame: int, type_mask: int, now_us: int) -> None:
+        """EMU_DOC_STRICT: report frames and type_masks the Offboard documentation does not list
+        (the firmware still handles the message as it always does)."""
+        st = self.bus.latest(topics.vehicle_status)
+        fixed_wing = st is not None and st.vehicle_type == VEHICLE_TYPE_FIXED_WING
+        for rule in setpoint_violations(name, frame, type_mask, fixed_wing):
+            report_violation(self.bus, now_us, rule, f"{name} frame {frame} type_mask {type_mask}")
 
     # --- messages --------------------------------------------------------------------------
 
@@ -514,6 +525,9 @@ class MavlinkReceiver:
         if not self._setpoint_targets_us(msg):
             link.stats.rx_ignored += 1
             return
+        if self.doc_strict:
+            self._check_documented("SET_POSITION_TARGET_LOCAL_NED", msg.coordinate_frame, msg.type_mask,
+                                   now_us)
         sp = decode_local_ned(msg.coordinate_frame, msg.type_mask, (msg.x, msg.y, msg.z),
                               (msg.vx, msg.vy, msg.vz), (msg.afx, msg.afy, msg.afz), msg.yaw, msg.yaw_rate,
                               self._attitude_q())
@@ -540,6 +554,9 @@ class MavlinkReceiver:
         if not self._setpoint_targets_us(msg):
             link.stats.rx_ignored += 1
             return
+        if self.doc_strict:
+            self._check_documented("SET_POSITION_TARGET_GLOBAL_INT", msg.coordinate_frame, msg.type_mask,
+                                   now_us)
         sp = decode_global_int(msg.coordinate_frame, msg.type_mask, msg.lat_int, msg.lon_int, msg.alt,
                                (msg.vx, msg.vy, msg.vz), (msg.afx, msg.afy, msg.afz), msg.yaw, msg.yaw_rate,
                                self._global_reference())
@@ -554,6 +571,8 @@ class MavlinkReceiver:
         if not self._setpoint_targets_us(msg):
             link.stats.rx_ignored += 1
             return
+        if self.doc_strict:
+            self._check_documented("SET_ATTITUDE_TARGET", 0, msg.type_mask, now_us)
         tb = tuple(getattr(msg, "thrust_body", (0.0, 0.0, 0.0)))
         st = self.bus.latest(topics.vehicle_status)
         at = decode_attitude_target(msg.type_mask, tuple(msg.q), (msg.body_roll_rate, msg.body_pitch_rate,

@@ -116,3 +116,35 @@ def test_clean_client_has_no_violations(s, strict):
     assert s.status.nav_state == NavState.OFFBOARD
     assert warnings(s) == []
     assert s.vehicle.commander.core.doc_strict_summary().startswith("doc-strict: no violations")
+
+
+# Position x/y only, z ignored (and velocity/acceleration ignored): the firmware flies it, but the
+# documentation lists no such combination.
+PARTIAL_POSITION_MASK = 0b0000_1101_1111_1100
+
+
+def test_receiver_reports_undocumented_type_mask_from_a_real_message(s, strict):
+    def partial():
+        return s.client.mav.set_position_target_local_ned_encode(
+            0, 1, 1, 1, PARTIAL_POSITION_MASK, 1.0, 0.0, 0.0, 0, 0, 0, 0, 0, 0, 0, 0)
+
+    s.stream(partial, 0.5)
+    s.run(0.2)
+    counts = s.vehicle.commander.core.doc.counts
+    if strict:
+        assert counts.get("type-mask", 0) >= 10
+        assert "doc-strict: undocumented setpoint type_mask" in warnings(s)
+    else:
+        assert counts == {} and warnings(s) == []
+
+
+def test_receiver_reports_undocumented_frame_from_a_real_message(s, strict):
+    s.send(s.position_sp(0, 0, -2.0, yaw=0.0, frame=12))
+    s.run(0.2)
+    texts = s.statustexts()
+    assert (CRITICAL, "SET_POSITION_TARGET_LOCAL_NED coordinate frame 12 unsupported") in texts
+    if strict:
+        assert s.vehicle.commander.core.doc.counts.get("frame") == 1
+        assert "doc-strict: undocumented coordinate frame" in warnings(s)
+    else:
+        assert warnings(s) == []
