@@ -49,6 +49,11 @@ class AutoDisarm:
         self._landed = Hysteresis()
         self._killed = Hysteresis()
 
+    def reset(self, now_us: int) -> None:
+        """Forget both timers (on every arming-state change: PX4 resets them while disarmed)."""
+        self._landed.update(False, now_us)
+        self._killed.update(False, now_us)
+
     @property
     def next_event_us(self) -> int:
         """Earliest time :meth:`update` can give another answer with unchanged inputs."""

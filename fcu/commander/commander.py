@@ -330,6 +330,7 @@ class CommanderCore:
         if res == TransitionResult.DENIED and self.nav_state == NavState.OFFBOARD:
             self._doc_refused(now_us, "arming in Offboard")
         if res == TransitionResult.CHANGED:
+            self.auto_disarm.reset(now_us)
             if int(self.param("COM_HOME_EN")):
                 self.home.set_from_estimate(now_us, self._in.local_position, self._in.global_position)
             self._status_changed = True
@@ -347,6 +348,7 @@ class CommanderCore:
         )
         self._flush_arm_texts()
         if res == TransitionResult.CHANGED:
+            self.auto_disarm.reset(now_us)
             self.intention.on_disarm()
             self._status_changed = True
         return res

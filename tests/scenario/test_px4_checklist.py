@@ -93,3 +93,25 @@ def test_checklist_item_10_armed_on_the_ground_disarms_after_10_s(scenario):
     assert s.run(12.0, until=lambda: not s.status.armed)
     assert 10.0 <= s.t - armed_at <= 10.1 + 1e-6
     assert any("Disarmed by auto preflight disarming" in t for _, t in s.statustexts())
+
+
+def test_rearming_after_an_auto_disarm_gets_a_fresh_preflight_timer(scenario):
+    s = scenario
+    assert [a.result for a in s.arm()] == [ACCEPTED]
+    assert s.run(12.0, until=lambda: not s.status.armed)
+    s.run(6.0)
+    assert [a.result for a in s.arm()] == [ACCEPTED]
+    armed_at = s.status.armed_time_us / 1e6
+    assert not s.run(9.5, until=lambda: not s.status.armed)
+    assert s.run(1.0, until=lambda: not s.status.armed)
+    assert 10.0 <= s.t - armed_at <= 10.1 + 1e-6
+
+
+def test_rearming_after_a_commanded_disarm_gets_a_fresh_preflight_timer(scenario):
+    s = scenario
+    assert [a.result for a in s.arm()] == [ACCEPTED]
+    s.run(5.0)
+    assert [a.result for a in s.command(400, 0.0)] == [ACCEPTED]
+    s.run(6.0)
+    assert [a.result for a in s.arm()] == [ACCEPTED]
+    assert not s.run(9.0, until=lambda: not s.status.armed)
