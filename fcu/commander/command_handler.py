@@ -35,9 +35,10 @@ CMD_MISSION_START = 300
 CMD_COMPONENT_ARM_DISARM = 400
 CMD_RUN_PREARM_CHECKS = 401
 
-ANSWERED_BY_MAVLINK: frozenset[int] = frozenset({512, 511, 510, 520, 519, 410, 528, 525, 187})
-"""Commands the MAVLink module answers itself, or other modules handle (187 DO_SET_ACTUATOR: the
-output module, unACKed as in PX4); never ACKed by the commander."""
+CMD_DO_SET_ACTUATOR = 187
+
+ANSWERED_BY_MAVLINK: frozenset[int] = frozenset({512, 511, 510, 520, 519, 410, 528, 525})
+"""Commands the MAVLink module answers itself; never ACKed by the commander."""
 
 FORCE_MAGIC = 21196
 COMP_ID_MISSIONPLANNER = 190
@@ -298,6 +299,11 @@ class CommandHandler:
         self._t.run_prearm_checks(now_us)
         return VehicleCmdResult.ACCEPTED
 
+    def _set_actuator(self, now_us: int, cmd: VehicleCommand) -> VehicleCmdResult:
+        """DO_SET_ACTUATOR: the output module drives functions 301-306 from the command itself;
+        the newest PX4 commander acknowledges it (MAVSDK's set_actuator waits for that ACK)."""
+        return VehicleCmdResult.ACCEPTED
+
 
 _HANDLERS = {
     CMD_DO_SET_MODE: CommandHandler._do_set_mode,
@@ -314,4 +320,5 @@ _HANDLERS = {
     CMD_MISSION_START: CommandHandler._mission_start,
     CMD_PREFLIGHT_REBOOT_SHUTDOWN: CommandHandler._reboot,
     CMD_RUN_PREARM_CHECKS: CommandHandler._prearm,
+    CMD_DO_SET_ACTUATOR: CommandHandler._set_actuator,
 }

@@ -260,7 +260,8 @@ def test_direct_actuator_offboard_drives_a_servo_and_do_set_actuator():
         s.send(s.client.mav.command_long_encode(1, 1, 187, 0, 0.5, NAN, NAN, NAN, NAN, NAN, 0.0))
         s.run(0.2)
         assert pwm.last_values["PWM_MAIN"][1] == pytest.approx(1750.0)
-        assert not [a for a in s.client.of_type("COMMAND_ACK")[before:] if a.command == 187]  # PX4: no ACK
+        acks = [a.result for a in s.client.of_type("COMMAND_ACK")[before:] if a.command == 187]
+        assert acks == [0]  # newest PX4's commander: ACCEPTED
         s.command(400, 0.0, 21196.0)
         s.run(0.1)
         assert pwm.last_values["PWM_MAIN"][:2] == (1000.0, 1000.0)
