@@ -358,7 +358,9 @@ class CommanderCore:
         self.arming.texts.clear()
 
     def request_mode(self, nav_state: int) -> bool:
-        ok = self.intention.change(nav_state, self.armed, self.nav_state)
+        # PX4 always lets a land request through (the failsafe then falls back to Descend).
+        force = nav_state == NavState.AUTO_LAND
+        ok = self.intention.change(nav_state, self.armed, self.nav_state, force=force)
         if not ok and nav_state == NavState.OFFBOARD:
             self._doc_refused(self._now_us, "switch to Offboard while armed")
         return ok

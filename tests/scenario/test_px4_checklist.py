@@ -115,3 +115,17 @@ def test_rearming_after_a_commanded_disarm_gets_a_fresh_preflight_timer(scenario
     s.run(6.0)
     assert [a.result for a in s.arm()] == [ACCEPTED]
     assert not s.run(9.0, until=lambda: not s.status.armed)
+
+
+def test_land_is_accepted_even_without_a_position_estimate(scenario):
+    s = scenario
+    s.stream(lambda: s.position_sp(0, 0, -5.0, yaw=0.0), 0.5)
+    assert [a.result for a in s.set_mode(6)] == [ACCEPTED]
+    assert [a.result for a in s.arm()] == [ACCEPTED]
+    s.stream(lambda: s.position_sp(0, 0, -5.0, yaw=0.0), 8.0)
+    s.vehicle.estimator.inject_fault("position")
+    s.stream(lambda: s.client.mav.set_attitude_target_encode(0, 1, 1, 0b111, [1, 0, 0, 0], 0, 0, 0, 0.5),
+             0.5)
+    assert [a.result for a in s.command(21)] == [ACCEPTED]
+    s.run(0.3)
+    assert s.status.nav_state in (NavState.AUTO_LAND, NavState.DESCEND)
