@@ -45,6 +45,7 @@ from fcu.rc.modules import ManualControlModule, RcUpdateModule
 from fcu.scheduler import Scheduler
 from hil.dynamics.module import DynamicsModule
 from hil.params import hil_definitions
+from hil.sensors.battery import BatterySimulatorModule
 from hil.sensors.groundtruth import GroundTruthModule
 
 PX4_SITL_HOME = (47.397742, 8.545594, 488.0)
@@ -136,6 +137,7 @@ class SimulatedVehicle:
         self.model = self.dynamics.model
         self.groundtruth = GroundTruthModule(bus, params, self.model, lat, lon, alt)
         self.estimator = EstimatorModule(bus, params, self.rng)
+        self.battery = BatterySimulatorModule(bus, params)
         self.land_detector = LandDetectorModule(bus, params)
         self.commander = Commander(bus, params)
         self.flight_mode_manager = FlightModeManager(bus, params)
@@ -155,7 +157,7 @@ class SimulatedVehicle:
         self.scheduler = Scheduler(clock, tick_hz=float(params["IMU_GYRO_RATEMAX"]))
         receiver, streamer = self.mavlink.modules
         for module in (receiver, self.mission, *self.rc_inputs, self.rc_update, self.manual_control,
-                       self.groundtruth, self.estimator, self.land_detector,
+                       self.groundtruth, self.battery, self.estimator, self.land_detector,
                        self.commander, self.flight_mode_manager, self.position_control,
                        self.attitude_control, self.rate_control, self.control_allocator,
                        *([self.output] if self.output else []), self.dynamics,

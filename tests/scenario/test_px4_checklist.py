@@ -129,3 +129,17 @@ def test_land_is_accepted_even_without_a_position_estimate(scenario):
     assert [a.result for a in s.command(21)] == [ACCEPTED]
     s.run(0.3)
     assert s.status.nav_state in (NavState.AUTO_LAND, NavState.DESCEND)
+
+
+def test_simulated_battery_drains_while_armed_and_is_reported(scenario):
+    s = scenario
+    s.run(1.0)
+    assert s.client.of_type("SYS_STATUS")[-1].battery_remaining == 100
+    s.stream(lambda: s.position_sp(0, 0, -3.0, yaw=0.0), 0.5)
+    s.set_mode(6)
+    s.arm()
+    s.stream(lambda: s.position_sp(0, 0, -3.0, yaw=0.0), 12.0)
+    ss = s.client.of_type("SYS_STATUS")[-1]
+    assert 75 <= ss.battery_remaining <= 82  # 12 s of SIM_BAT_DRAIN = 60 s
+    assert 15000 < ss.voltage_battery < 16200
+    assert s.client.of_type("BATTERY_STATUS")
