@@ -114,14 +114,16 @@ class ArmStateMachine:
         landed: bool,
         manual_thrust_mode: bool = False,
         vehicle_type: int = VEHICLE_TYPE_ROTARY_WING,
+        disarm_man: bool = True,
     ) -> TransitionResult:
         """``landed`` = land detector landed or maybe_landed; ``manual_thrust_mode`` = manual
-        control without climb-rate control (a multicopter may then be disarmed from RC in air)."""
+        control without climb-rate control (a multicopter may then be disarmed from RC in air
+        when ``disarm_man``, PX4's COM_DISARM_MAN)."""
         if not self.armed:
             return TransitionResult.NOT_CHANGED
         if not forced:
             ok = landed or vehicle_type == VEHICLE_TYPE_ROVER
-            mc_manual = vehicle_type == VEHICLE_TYPE_ROTARY_WING and manual_thrust_mode
+            mc_manual = vehicle_type == VEHICLE_TYPE_ROTARY_WING and manual_thrust_mode and disarm_man
             if not ok and not (mc_manual and reason in RC_REASONS):
                 if reason != ArmDisarmReason.RC_STICK:
                     self.texts.append(("Disarming denied: not landed", Severity.CRITICAL))

@@ -345,6 +345,7 @@ class CommanderCore:
             manual_thrust_mode=self._vcm.flag_control_manual_enabled
             and not self._vcm.flag_control_climb_rate_enabled,
             vehicle_type=self.vehicle_type,
+            disarm_man=bool(self.param("COM_DISARM_MAN")),
         )
         self._flush_arm_texts()
         if res == TransitionResult.CHANGED:
