@@ -84,6 +84,11 @@ class Bus:
         ``bus.publish(topic, msg)`` without the per-call topic lookup."""
         return Publication(self._channel(topic))
 
+    def channel(self, topic: Topic[T]) -> _Channel:
+        """The live channel of ``topic`` (created if new): read-only ``generation`` (messages
+        ever published) and ``latest``, for hot loops that poll without a subscription."""
+        return self._channel(topic)
+
     def latest(self, topic: Topic[T]) -> T | None:
         """The most recent message on ``topic``, or None if nothing was published yet."""
         ch = self._channels.get(topic.name)

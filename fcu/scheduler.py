@@ -15,6 +15,8 @@ from fcu.module import Module
 
 
 class _Task:
+    """A module's schedule; ``next_due_us`` is not kept for modules that run every tick."""
+
     __slots__ = ("module", "update", "period_us", "next_due_us", "every_tick")
 
     def __init__(self, module: Module, period_us: int, next_due_us: int, tick_us: int) -> None:
@@ -77,18 +79,19 @@ class Scheduler:
         if self.record_lateness:
             self.stats.lateness_us.append(late)
         t = deadline if clock.is_lockstep else now
-        nxt = deadline + self.tick_us
+        self._run_modules(deadline, t)
+        self._next_tick_us = deadline + self.tick_us
+        self.stats.ticks += 1
+        return t
+
+    def _run_modules(self, deadline: int, t: int) -> None:
         for task in self._tasks:
             if task.every_tick:
                 task.update(t)
-                task.next_due_us = nxt
             elif deadline >= task.next_due_us:
                 task.update(t)
                 due = task.next_due_us + task.period_us
                 task.next_due_us = due if due > deadline else deadline + task.period_us
-        self._next_tick_us = deadline + self.tick_us
-        self.stats.ticks += 1
-        return t
 
     def run_for(self, duration_us: int, until: Callable[[], bool] | None = None) -> int:
         """Run ticks for ``duration_us`` of clock time (or until ``until()`` is true or
@@ -96,8 +99,35 @@ class Scheduler:
         end = self._next_tick_us + duration_us
         n = 0
         self._stop = False
+        if self.clock.is_lockstep and not self.record_lateness:
+            return self._run_lockstep(end, until)
         while self._next_tick_us < end and not self._stop:
             self.run_tick()
+            n += 1
+            if until is not None and until():
+                break
+        return n
+
+    def _run_lockstep(self, end_us: int, until: Callable[[], bool] | None) -> int:
+        """``run_for`` on a lockstep clock: the ticks of :meth:`run_tick` (time = the deadline,
+        never late) without its real-time bookkeeping."""
+        sleep_until = self.clock.sleep_until_us
+        tick = self.tick_us
+        tasks = self._tasks
+        stats = self.stats
+        n = 0
+        while self._next_tick_us < end_us and not self._stop:
+            deadline = self._next_tick_us
+            sleep_until(deadline)
+            for task in tasks:
+                if task.every_tick:
+                    task.update(deadline)
+                elif deadline >= task.next_due_us:
+                    task.update(deadline)
+                    due = task.next_due_us + task.period_us
+                    task.next_due_us = due if due > deadline else deadline + task.period_us
+            self._next_tick_us = deadline + tick
+            stats.ticks += 1
             n += 1
             if until is not None and until():
                 break

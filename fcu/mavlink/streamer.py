@@ -15,14 +15,14 @@ echoed it. The streamer must be the only caller of ``take_changed``.
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from fcu.bus import Bus
 from fcu.mavlink import param_protocol as pp
 from fcu.mavlink.link import MavlinkLink
 from fcu.mavlink.receiver import send_param
-from fcu.mavlink.streams import SPECS, StreamEncoder
-from fcu.mavlink.wire import CHECKSUM_LEN, HEADER_LEN, spec
+from fcu.mavlink.streams import SPECS, STREAMS, StreamDef, StreamEncoder
+from fcu.mavlink.wire import CHECKSUM_LEN, HEADER_LEN, MessageSpec, spec
 from fcu.msg import topics
 from fcu.msg.telemetry import HEARTBEAT_TIMEOUT_US, LINK_TYPE_GENERIC, LINK_TYPE_WIRE, TelemetryStatus
 from fcu.params import Parameters
@@ -43,6 +43,23 @@ _SIZE_EMA = 0.1
 _I32 = 2**31
 
 
+class _StreamEntry:
+    """One stream's encoder, framing and the payload built at ``stamp_us`` (shared by every
+    link that sends it in that tick); ``channel`` is the gating topic's bus channel."""
+
+    __slots__ = ("name", "encode", "frame", "channel", "stamp_us", "payload")
+
+    def __init__(self, name: str, encode: Callable[[int], bytes | None], spec: MessageSpec, bus: Bus,
+                 stream: StreamDef | None) -> None:
+        self.name = name
+        self.encode = encode
+        self.frame = spec.frame
+        topic = stream.on_update if stream is not None else None
+        self.channel = bus.channel(topic) if topic is not None else None
+        self.stamp_us = -1
+        self.payload: bytes | None = None
+
+
 class MavlinkStreamer:
     """Module ``mavlink_tx`` (400 Hz). Args as :class:`fcu.mavlink.receiver.MavlinkReceiver`.
 
@@ -61,11 +78,12 @@ class MavlinkStreamer:
         self._ack_sub = bus.subscribe(topics.vehicle_command_ack)
         self._param_gen = -1
         self._statustext_id = 0
-        self._cache: dict[str, tuple[int, bytes | None]] = {}
+        self._entries: dict[str, _StreamEntry] = {
+            name: _StreamEntry(name, fn, SPECS[name], bus, STREAMS.get(name))
+            for name, fn in self.encoder._methods.items()}
         self._failed: set[str] = set()
         self.encode_errors = 0
         """Stream payloads that raised (bad topic values); the stream is skipped that time."""
-        self._encode = self.encoder._methods
 
     def _refresh_params(self) -> None:
         p = self.params
@@ -81,14 +99,16 @@ class MavlinkStreamer:
         links = self.links
         if not (self._log_sub.updated() or self._ack_sub.updated() or self.params.changed):
             for link in links:
-                if (link._out or link.telemetry_due or now_us >= link.next_due_us
-                        or now_us >= link.heartbeat_next_us or link.params.index is not None):
+                if (now_us >= link.next_due_us or now_us >= link.heartbeat_next_us or link._out
+                        or link.telemetry_due or link.params.index is not None):
                     break
             else:
                 return
-        self._refresh_params()
+        if self.params.generation != self._param_gen:
+            self._refresh_params()
         for link in links:
-            link.tx_room(now_us)
+            if link.line_rate_bps is not None:
+                link.tx_room(now_us)
         if self._log_sub.updated():
             while (entry := self._log_sub.update()) is not None:
                 for link in links:
@@ -129,27 +149,31 @@ class MavlinkStreamer:
                 self._streams(link, now_us)
             if link.params.index is not None:
                 self._param_transfer(link, now_us)
-            link.flush()
+            if link._out:
+                link.flush()
 
     def _payload(self, name: str, now_us: int) -> bytes | None:
         """The stream's payload at ``now_us``, built once per tick for every link."""
-        hit = self._cache.get(name)
-        if hit is not None and hit[0] == now_us:
-            return hit[1]
+        entry = self._entries[name]
+        if entry.stamp_us == now_us:
+            return entry.payload
+        return self._build(entry, now_us)
+
+    def _build(self, entry: _StreamEntry, now_us: int) -> bytes | None:
         try:
-            payload = self._encode[name](now_us)
+            payload = entry.encode(now_us)
         except Exception:
             self.encode_errors += 1
-            if name not in self._failed:
-                self._failed.add(name)
-                log.exception("encoding %s (further errors of this stream are only counted)", name)
+            if entry.name not in self._failed:
+                self._failed.add(entry.name)
+                log.exception("encoding %s (further errors of this stream are only counted)", entry.name)
             payload = None
-        self._cache[name] = (now_us, payload)
+        entry.stamp_us = now_us
+        entry.payload = payload
         return payload
 
     def _streams(self, link: MavlinkLink, now_us: int) -> None:
-        generation = self.bus.generation
-        cache = self._cache
+        entries = self._entries
         mav = link.mav
         direct = link.line_rate_bps is None
         out = link._out
@@ -171,20 +195,19 @@ class MavlinkStreamer:
                     next_due = nd
             else:
                 next_due = now_us
-            stream = slot.stream
-            topic = stream.on_update
-            if topic is not None:
-                gen = generation(topic)
+            entry = entries[slot.stream.name]
+            ch = entry.channel
+            if ch is not None:
+                gen = ch.generation
                 if gen == slot.last_generation:
                     continue
-            hit = cache.get(stream.name)
-            payload = hit[1] if hit is not None and hit[0] == now_us else self._payload(stream.name, now_us)
+            payload = entry.payload if entry.stamp_us == now_us else self._build(entry, now_us)
             if payload is None:
                 slot.size_avg = 0.0
                 continue
-            if topic is not None:
+            if ch is not None:
                 slot.last_generation = gen
-            frame = stream.spec.frame(mav, payload)
+            frame = entry.frame(mav, payload)
             if direct:
                 out.append(frame)
                 sent += 1

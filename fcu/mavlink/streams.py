@@ -39,6 +39,9 @@ PWM_DISARMED_US, PWM_MIN_US, PWM_MAX_US = 900, 1000, 2000
 """SITL's pwm_out_sim values (its disarmed/min/max "magic" constants 900/1000/2000): used for
 SERVO_OUTPUT_RAW when no output driver publishes ``actuator_outputs``."""
 INT16_MAX = 32767
+_PWM_SPAN_US = PWM_MAX_US - PWM_MIN_US
+_PWM_FULL_US = round(PWM_MIN_US + _PWM_SPAN_US * 1.0)
+_ZERO16 = (0,) * 16
 
 PROFILE_RATES_HZ: dict[str, dict[str, float]] = {
     "normal": {
@@ -205,6 +208,22 @@ class StreamEncoder:
             s.name: getattr(self, s.encoder) for s in STREAMS.values()}
         self._methods["HEARTBEAT"] = self.heartbeat
         self._outputs_sub = bus.subscribe(topics.actuator_outputs)
+        # bus channels of the topics read (``.latest``: no per-read lookup)
+        self._c_actuator_motors = bus.channel(topics.actuator_motors)
+        self._c_battery_status = bus.channel(topics.battery_status)
+        self._c_esc_status = bus.channel(topics.esc_status)
+        self._c_home_position = bus.channel(topics.home_position)
+        self._c_rc_channels = bus.channel(topics.rc_channels)
+        self._c_vehicle_angular_velocity = bus.channel(topics.vehicle_angular_velocity)
+        self._c_vehicle_attitude = bus.channel(topics.vehicle_attitude)
+        self._c_vehicle_attitude_setpoint = bus.channel(topics.vehicle_attitude_setpoint)
+        self._c_vehicle_control_mode = bus.channel(topics.vehicle_control_mode)
+        self._c_vehicle_global_position = bus.channel(topics.vehicle_global_position)
+        self._c_vehicle_land_detected = bus.channel(topics.vehicle_land_detected)
+        self._c_vehicle_local_position = bus.channel(topics.vehicle_local_position)
+        self._c_vehicle_local_position_setpoint = bus.channel(topics.vehicle_local_position_setpoint)
+        self._c_vehicle_rates_setpoint = bus.channel(topics.vehicle_rates_setpoint)
+        self._c_vehicle_status = bus.channel(topics.vehicle_status)
         self._outputs_by_group: dict[str, object] = {}
 
     def _refresh(self) -> None:
@@ -226,7 +245,7 @@ class StreamEncoder:
         """type MAV_TYPE, autopilot PX4, base_mode/custom_mode/system_status from the
         commander's vehicle_status and vehicle_control_mode (UNINIT before they exist)."""
         self._refresh()
-        st = self.bus.latest(topics.vehicle_status)
+        st = self._c_vehicle_status.latest
         base_mode = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
         if st is None:
             return _HEARTBEAT.pack(0, self.mav_type, MAV_AUTOPILOT_PX4, base_mode, M.MAV_STATE_UNINIT, 3)
@@ -236,7 +255,7 @@ class StreamEncoder:
             base_mode |= M.MAV_MODE_FLAG_SAFETY_ARMED
         if st.hil_state:
             base_mode |= M.MAV_MODE_FLAG_HIL_ENABLED
-        cm = self.bus.latest(topics.vehicle_control_mode)
+        cm = self._c_vehicle_control_mode.latest
         if cm is not None:
             if cm.flag_control_manual_enabled:
                 base_mode |= M.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
@@ -257,18 +276,17 @@ class StreamEncoder:
         """Sensor bits: gyro/accel/mag/baro/AHRS healthy once an attitude estimate exists, GPS
         healthy while the global position is valid, pre-arm check bit = pre_flight_checks_pass;
         battery from battery_status (unknown: UINT16_MAX / −1 / −1)."""
-        bus = self.bus
         health = _HEALTH_ALWAYS
-        att = bus.latest(topics.vehicle_attitude)
+        att = self._c_vehicle_attitude.latest
         if att is not None and att.valid:
             health |= SENSOR_GYRO | SENSOR_ACCEL | SENSOR_MAG | SENSOR_BARO | SENSOR_AHRS
-        gpos = bus.latest(topics.vehicle_global_position)
+        gpos = self._c_vehicle_global_position.latest
         if gpos is not None and gpos.lat_lon_valid:
             health |= SENSOR_GPS
-        st = bus.latest(topics.vehicle_status)
+        st = self._c_vehicle_status.latest
         if st is not None and st.pre_flight_checks_pass:
             health |= SENSOR_PREARM_CHECK
-        bat = bus.latest(topics.battery_status)
+        bat = self._c_battery_status.latest
         if bat is not None and bat.connected:
             health |= SENSOR_BATTERY if bat.warning == 0 else 0
             voltage = _i(bat.voltage_v * 1000.0, 0, 65534, 65535)
@@ -282,14 +300,14 @@ class StreamEncoder:
     def extended_sys_state(self, now_us: int) -> bytes:
         """landed_state ON_GROUND/IN_AIR from vehicle_land_detected, TAKEOFF/LANDING in the auto
         takeoff/land modes while in the air; UNDEFINED before the land detector publishes."""
-        ld = self.bus.latest(topics.vehicle_land_detected)
+        ld = self._c_vehicle_land_detected.latest
         if ld is None:
             landed = M.MAV_LANDED_STATE_UNDEFINED
         elif ld.landed:
             landed = M.MAV_LANDED_STATE_ON_GROUND
         else:
             landed = M.MAV_LANDED_STATE_IN_AIR
-            st = self.bus.latest(topics.vehicle_status)
+            st = self._c_vehicle_status.latest
             if st is not None:
                 if st.nav_state == NavState.AUTO_TAKEOFF:
                     landed = M.MAV_LANDED_STATE_TAKEOFF
@@ -299,7 +317,7 @@ class StreamEncoder:
 
     def home_position(self, now_us: int) -> bytes | None:
         """Only once home is set (valid_hpos)."""
-        h = self.bus.latest(topics.home_position)
+        h = self._c_home_position.latest
         if h is None or not h.valid_hpos:
             return None
         half = 0.5 * h.yaw
@@ -309,7 +327,7 @@ class StreamEncoder:
             h.x, h.y, h.z, math.cos(half), 0.0, 0.0, math.sin(half), 0.0, 0.0, 0.0, h.timestamp_us)
 
     def attitude(self, now_us: int) -> bytes | None:
-        att = self.bus.latest(topics.vehicle_attitude)
+        att = self._c_vehicle_attitude.latest
         if att is None:
             return None
         w, x, y, z = att.q
@@ -317,15 +335,15 @@ class StreamEncoder:
         s = 2.0 * (w * y - z * x)
         pitch = _asin(-1.0 if s < -1.0 else 1.0 if s > 1.0 else s)
         yaw = _atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        av = self.bus.latest(topics.vehicle_angular_velocity)
+        av = self._c_vehicle_angular_velocity.latest
         p, q, r = av.xyz if av is not None else _ZERO3
         return _ATTITUDE.pack((att.timestamp_us // 1000) & 0xFFFFFFFF, roll, pitch, yaw, p, q, r)
 
     def attitude_quaternion(self, now_us: int) -> bytes | None:
-        att = self.bus.latest(topics.vehicle_attitude)
+        att = self._c_vehicle_attitude.latest
         if att is None:
             return None
-        av = self.bus.latest(topics.vehicle_angular_velocity)
+        av = self._c_vehicle_angular_velocity.latest
         p, q, r = av.xyz if av is not None else _ZERO3
         w, x, y, z = att.q
         return _ATTITUDE_QUATERNION.pack((att.timestamp_us // 1000) & 0xFFFFFFFF, w, x, y, z, p, q, r,
@@ -334,10 +352,10 @@ class StreamEncoder:
     def attitude_target(self, now_us: int) -> bytes | None:
         """q_d and thrust (|thrust_body|) of vehicle_attitude_setpoint, body rates of
         vehicle_rates_setpoint; type_mask 0."""
-        sp = self.bus.latest(topics.vehicle_attitude_setpoint)
+        sp = self._c_vehicle_attitude_setpoint.latest
         if sp is None:
             return None
-        rs = self.bus.latest(topics.vehicle_rates_setpoint)
+        rs = self._c_vehicle_rates_setpoint.latest
         rr, pr, yr = (rs.roll, rs.pitch, rs.yaw) if rs is not None else _ZERO3
         tx, ty, tz = sp.thrust_body
         w, x, y, z = sp.q_d
@@ -345,7 +363,7 @@ class StreamEncoder:
                                      math.sqrt(tx * tx + ty * ty + tz * tz), 0)
 
     def local_position_ned(self, now_us: int) -> bytes | None:
-        lp = self.bus.latest(topics.vehicle_local_position)
+        lp = self._c_vehicle_local_position.latest
         if lp is None:
             return None
         return _LOCAL_POSITION_NED.pack((lp.timestamp_us // 1000) & 0xFFFFFFFF,
@@ -353,12 +371,11 @@ class StreamEncoder:
 
     def global_position_int(self, now_us: int) -> bytes | None:
         """relative_alt = alt − home alt (mm) when home altitude is valid, else −local z."""
-        bus = self.bus
-        gp = bus.latest(topics.vehicle_global_position)
+        gp = self._c_vehicle_global_position.latest
         if gp is None:
             return None
-        lp = bus.latest(topics.vehicle_local_position)
-        home = bus.latest(topics.home_position)
+        lp = self._c_vehicle_local_position.latest
+        home = self._c_home_position.latest
         if home is not None and home.valid_alt:
             rel = gp.alt - home.alt
         else:
@@ -378,10 +395,10 @@ class StreamEncoder:
     def gps_raw_int(self, now_us: int) -> bytes | None:
         """From the global position estimate (no separate GPS driver): 3D fix, 10 satellites
         while lat/lon are valid; eph/epv in cm, ground speed and course from local velocity."""
-        gp = self.bus.latest(topics.vehicle_global_position)
+        gp = self._c_vehicle_global_position.latest
         if gp is None:
             return None
-        lp = self.bus.latest(topics.vehicle_local_position)
+        lp = self._c_vehicle_local_position.latest
         vn, ve = (lp.vx, lp.vy) if lp is not None else (0.0, 0.0)
         vel = math.hypot(vn, ve)
         cog = _i(math.degrees(math.atan2(ve, vn)) % 360.0 * 100.0, 0, 35999, 65535) if vel > 0.1 else 65535
@@ -395,7 +412,7 @@ class StreamEncoder:
             _i(gp.eph * 1000.0, 0, 2**32 - 1), _i(gp.epv * 1000.0, 0, 2**32 - 1), 0, 0, 0)
 
     def gps_global_origin(self, now_us: int) -> bytes | None:
-        lp = self.bus.latest(topics.vehicle_local_position)
+        lp = self._c_vehicle_local_position.latest
         if lp is None or not lp.xy_global:
             return None
         big = _INT32_MAX
@@ -403,7 +420,7 @@ class StreamEncoder:
                                        _i(lp.ref_alt * 1000.0, -big, big), lp.ref_timestamp_us)
 
     def battery_status(self, now_us: int) -> bytes | None:
-        bat = self.bus.latest(topics.battery_status)
+        bat = self._c_battery_status.latest
         if bat is None:
             return None
         cells = max(1, int(bat.cell_count)) if bat.cell_count else 1
@@ -416,14 +433,13 @@ class StreamEncoder:
             0, 0, 0, 0, 0, 0, 0, 0)
 
     def vfr_hud(self, now_us: int) -> bytes | None:
-        bus = self.bus
-        lp = bus.latest(topics.vehicle_local_position)
+        lp = self._c_vehicle_local_position.latest
         if lp is None:
             return None
-        gp = bus.latest(topics.vehicle_global_position)
+        gp = self._c_vehicle_global_position.latest
         speed = math.hypot(lp.vx, lp.vy)
         heading = _i(math.degrees(lp.heading) % 360.0, 0, 359)
-        motors = bus.latest(topics.actuator_motors)
+        motors = self._c_actuator_motors.latest
         throttle = 0
         if motors is not None:
             vals = [c for c in motors.control if c == c]
@@ -433,12 +449,11 @@ class StreamEncoder:
         return _VFR_HUD.pack(speed, speed, alt, -lp.vz, heading, throttle)
 
     def altitude(self, now_us: int) -> bytes | None:
-        bus = self.bus
-        lp = bus.latest(topics.vehicle_local_position)
+        lp = self._c_vehicle_local_position.latest
         if lp is None:
             return None
-        gp = bus.latest(topics.vehicle_global_position)
-        home = bus.latest(topics.home_position)
+        gp = self._c_vehicle_global_position.latest
+        home = self._c_home_position.latest
         amsl = gp.alt if gp is not None else math.nan
         local = -lp.z
         rel = local - (-home.z) if home is not None and home.valid_lpos else math.nan
@@ -448,7 +463,7 @@ class StreamEncoder:
 
     def position_target_local_ned(self, now_us: int) -> bytes | None:
         """vehicle_local_position_setpoint in LOCAL_NED; the ignore bit of every NaN field set."""
-        sp = self.bus.latest(topics.vehicle_local_position_setpoint)
+        sp = self._c_vehicle_local_position_setpoint.latest
         if sp is None:
             return None
         ax, ay, az = sp.acceleration
@@ -489,15 +504,14 @@ class StreamEncoder:
             n = min(16, int(outs.noutputs))
             vals = [_i((v + 0.5) // 1.0, 0, 65535) for v in outs.output[:n]] + [0] * (16 - n)
             return _SERVO_OUTPUT_RAW.pack(outs.timestamp_us & 0xFFFFFFFF, *vals[:8], 0, *vals[8:])
-        motors = self.bus.latest(topics.actuator_motors)
+        motors = self._c_actuator_motors.latest
         if motors is None:
             return None
-        out = []
-        for c in motors.control[:16]:
-            out.append(PWM_DISARMED_US if c != c or c < 0.0
-                       else _i(PWM_MIN_US + (PWM_MAX_US - PWM_MIN_US) * (c if c < 1.0 else 1.0), 0, 65535))
-        out.extend([0] * (16 - len(out)))
-        return _SERVO_OUTPUT_RAW.pack(motors.timestamp_us & 0xFFFFFFFF, *out[:8], 0, *out[8:])
+        out = [PWM_DISARMED_US if c != c or c < 0.0 else round(PWM_MIN_US + _PWM_SPAN_US * c) if c < 1.0
+               else _PWM_FULL_US for c in motors.control[:16]]
+        out += _ZERO16[len(out):]
+        out.insert(8, 0)
+        return _SERVO_OUTPUT_RAW.pack(motors.timestamp_us & 0xFFFFFFFF, *out)
 
     def actuator_output_status(self, now_us: int) -> bytes | None:
         """The primary output group's values (as SERVO_OUTPUT_RAW, unrounded); ``active`` =
@@ -511,7 +525,7 @@ class StreamEncoder:
         return _ACTUATOR_OUTPUT_STATUS.pack(outs.timestamp_us, n, *vals)
 
     def _esc_batch(self) -> tuple | None:
-        st = self.bus.latest(topics.esc_status)
+        st = self._c_esc_status.latest
         if st is None:
             return None
         reports = tuple(st.esc[:4])
@@ -547,7 +561,7 @@ class StreamEncoder:
     def rc_channels(self, now_us: int) -> bytes | None:
         """rc_channels' raw µs values (UINT16_MAX beyond channel_count), chancount, rssi
         (UINT8_MAX = unknown); nothing until rc_update has published."""
-        rc = self.bus.latest(topics.rc_channels)
+        rc = self._c_rc_channels.latest
         if rc is None:
             return None
         n = max(0, min(18, int(rc.channel_count)))
@@ -583,7 +597,7 @@ class StreamEncoder:
         return PROTOCOL_VERSION.pack(200, 100, 200, bytes(8), bytes(8))
 
     def flight_information(self, now_us: int) -> bytes:
-        st = self.bus.latest(topics.vehicle_status)
+        st = self._c_vehicle_status.latest
         armed_us = st.armed_time_us if st is not None else 0
         takeoff_us = st.takeoff_time_us if st is not None else 0
         return _FLIGHT_INFORMATION.pack(armed_us, takeoff_us, 0, (now_us // 1000) & 0xFFFFFFFF, 0)

@@ -57,10 +57,9 @@ class MessageSpec:
         """A complete frame of an already packed payload; advances ``mav.seq``."""
         seq = mav.seq
         mav.seq = (seq + 1) & 0xFF
-        header = _HEADER.pack(len(payload), 0, 0, seq, mav.srcSystem, mav.srcComponent,
-                              self._id_lo, self._id_hi)
-        crc = mcrf4xx(payload + self._extra, mcrf4xx(header, 0xFFFF))
-        return _STX + header + payload + _CRC.pack(crc)
+        body = _HEADER.pack(len(payload), 0, 0, seq, mav.srcSystem, mav.srcComponent,
+                            self._id_lo, self._id_hi) + payload
+        return _STX + body + _CRC.pack(mcrf4xx(self._extra, mcrf4xx(body, 0xFFFF)))
 
     def __repr__(self) -> str:
         return f"MessageSpec({self.name}, id={self.msg_id}, crc_extra={self.crc_extra})"

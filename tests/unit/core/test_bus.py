@@ -69,3 +69,12 @@ def test_advertised_publication_is_the_same_as_bus_publish():
     with pytest.raises(TypeError):
         pub.publish(MavlinkLog(timestamp_us=0, text="x"))
     assert bus.generation(vehicle_status) == 3
+
+
+def test_channel_is_the_live_latest_value_and_generation():
+    bus = Bus()
+    ch = bus.channel(vehicle_status)
+    assert ch.latest is None and ch.generation == 0
+    msg = VehicleStatus(timestamp_us=5)
+    bus.publish(vehicle_status, msg)
+    assert ch.latest is msg and ch.generation == 1 and bus.channel(vehicle_status) is ch

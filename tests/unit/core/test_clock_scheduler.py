@@ -56,3 +56,46 @@ def test_realtime_clock_is_monotonic_and_scaled():
     assert b >= a + 20_000
     with pytest.raises(ValueError):
         RealTimeClock(speed=0)
+
+
+def _schedule_log(run) -> list:
+    log = []
+    s = Scheduler(LockstepClock(), tick_hz=400)
+    for name, hz in (("a", 400), ("b", 250), ("c", 100), ("d", 150), ("e", 400)):
+        s.add(Recorder(name, hz, log))
+    run(s)
+    return log + [("ticks", s.stats.ticks), ("next", s._next_tick_us)]
+
+
+def test_lockstep_run_for_matches_tick_by_tick():
+    """run_for's lockstep loop calls the modules exactly as repeated run_tick does (order,
+    times, the irregular ticks of rates that do not divide the tick), across calls."""
+    def ticks(s):
+        for _ in range(1000):
+            s.run_tick()
+
+    def chunks(s):
+        for d in (1_000_000, 1_497_499, 1):
+            s.run_for(d)
+
+    expected = _schedule_log(ticks)
+    assert _schedule_log(chunks) == expected
+    assert ("b", 5000) in expected and ("b", 4000) not in expected  # 250 Hz on a 400 Hz tick
+
+
+def test_lockstep_run_for_honours_until_and_stop():
+    log = []
+    s = Scheduler(LockstepClock(), tick_hz=400)
+    s.add(Recorder("a", 400, log))
+    assert s.run_for(1_000_000, until=lambda: len(log) >= 7) == 7
+
+    class Stopper:
+        name, rate_hz = "stop", 400
+
+        def update(self, now_us):
+            if now_us >= 50_000:
+                s.stop()
+
+    s.add(Stopper())
+    n = s.run_for(1_000_000)
+    assert log[-1] == ("a", 50_000) and n == (50_000 - 17_500) // 2500 + 1

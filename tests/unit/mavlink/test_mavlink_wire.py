@@ -11,6 +11,7 @@ from pymavlink.dialects.v20 import common as mavlink2
 from fcu.bus import Bus
 from fcu.mavlink.streams import SPECS, STREAMS, StreamEncoder
 from fcu.mavlink.wire import EXTRA_SPECS, spec
+from fcu.msg import ActuatorMotors, topics
 
 NAN = float("nan")
 
@@ -89,3 +90,17 @@ def test_decoded_values(encoder):
     assert msg.chancount == 8 and msg.chan8_raw == 1500 and msg.chan9_raw == 65535 and msg.rssi == 80
     msg = _codec().parse_char(SPECS["HEARTBEAT"].frame(_codec(), encoder.heartbeat(0)))
     assert msg.custom_mode == 6 << 16 and msg.base_mode & 128 and msg.autopilot == 12
+
+
+def test_servo_output_raw_from_motors_without_an_output_driver():
+    """PX4 SITL pwm_out_sim mapping: NaN / negative -> 900, [0, 1] -> 1000..2000 µs rounded,
+    above 1 (and +inf) -> 2000; unused outputs 0; frames like pymavlink's."""
+    bus = Bus()
+    nan, inf = float("nan"), float("inf")
+    control = (nan, -0.1, 0.0, 0.25, 0.9996, 1.0, 7.0, inf, -inf, 0.5)
+    bus.publish(topics.actuator_motors, ActuatorMotors(7_000, control=control))
+    payload = StreamEncoder(bus, make_params()).servo_output_raw(0)
+    msg = _codec().parse_char(SPECS["SERVO_OUTPUT_RAW"].frame(_codec(), payload))
+    servos = [getattr(msg, f"servo{i}_raw") for i in range(1, 17)]
+    assert servos == [900, 900, 1000, 1250, 2000, 2000, 2000, 2000, 900, 1500] + [0] * 6
+    assert msg.time_usec == 7_000 and msg.port == 0
