@@ -4,10 +4,10 @@ Runs a simulated quad (all modules at PX4's rates, both PX4 SITL MAVLink links s
 UDP loopback: the GCS link to a port nobody reads, the offboard link to a pymavlink client)
 through: boot, arm in Offboard, a 5 m climb and hover, the client streaming a setpoint at 20 Hz
 and reading everything it is sent (raw bytes; ``--decode`` also parses them with pymavlink,
-which costs the client ~10 µs per tick — the client's cost, not the emulator's). Prints the median of several runs. ``--no-links``: one
-onboard link only.
+which costs the client ~10 µs per tick — the client's cost, not the emulator's). Prints the
+median of several runs. ``--no-links``: one onboard link only.
 
-    .venv/bin/python benchmarks/bench_lockstep.py [--seconds 30] [--runs 5] [--no-links]
+    .venv/bin/python benchmarks/bench_lockstep.py [--seconds 30] [--runs 5] [--no-links] [--decode]
 """
 
 from __future__ import annotations
