@@ -587,7 +587,7 @@ class MavlinkReceiver:
         if at.use_attitude:
             self.bus.publish(topics.vehicle_attitude_setpoint, VehicleAttitudeSetpoint(
                 now_us, at.q_d, at.thrust_body, at.yaw_sp_move_rate))
-        if at.use_rates:
+        elif at.use_rates:  # attitude wins when both are given (PX4's receiver)
             r = at.rates_frd
             self.bus.publish(topics.vehicle_rates_setpoint,
                              VehicleRatesSetpoint(now_us, r[0], r[1], r[2], at.thrust_body))

@@ -218,6 +218,7 @@ class StreamEncoder:
         self._c_vehicle_attitude = bus.channel(topics.vehicle_attitude)
         self._c_vehicle_attitude_setpoint = bus.channel(topics.vehicle_attitude_setpoint)
         self._c_vehicle_control_mode = bus.channel(topics.vehicle_control_mode)
+        self._c_actuator_armed = bus.channel(topics.actuator_armed)
         self._c_vehicle_global_position = bus.channel(topics.vehicle_global_position)
         self._c_vehicle_land_detected = bus.channel(topics.vehicle_land_detected)
         self._c_vehicle_local_position = bus.channel(topics.vehicle_local_position)
@@ -264,7 +265,8 @@ class StreamEncoder:
         if nav in AUTO_NAV_STATES:
             base_mode |= (M.MAV_MODE_FLAG_AUTO_ENABLED | M.MAV_MODE_FLAG_GUIDED_ENABLED
                           | M.MAV_MODE_FLAG_STABILIZE_ENABLED)
-        if nav == NavState.TERMINATION:
+        aa = self._c_actuator_armed.latest
+        if nav == NavState.TERMINATION or (aa is not None and (aa.kill or aa.lockdown or aa.termination)):
             status = M.MAV_STATE_FLIGHT_TERMINATION
         elif armed:
             status = M.MAV_STATE_CRITICAL if st.failsafe else M.MAV_STATE_ACTIVE

@@ -192,3 +192,16 @@ def test_global_int_without_reference_dropped_silently(h):
     h.send(h.peer.mav.set_position_target_global_int_encode(0, 1, 1, 5, 3527, 0, 0, 0, 1.0, 2.0, 0.0,
                                                             0, 0, 0, 0, 0))
     assert ocm_sub.update().velocity
+
+
+def test_attitude_target_with_attitude_and_rates_publishes_only_the_attitude(h):
+    ocm_sub = h.bus.subscribe(topics.offboard_control_mode)
+    att_sub = h.bus.subscribe(topics.vehicle_attitude_setpoint)
+    rates_sub = h.bus.subscribe(topics.vehicle_rates_setpoint)
+    offboard(h)
+    q = (1.0, 0.0, 0.0, 0.0)
+    h.send(h.peer.mav.set_attitude_target_encode(0, 1, 1, 0, q, 0.1, -0.2, 0.3, 0.5))  # both used
+    ocm = ocm_sub.update()
+    assert (ocm.attitude, ocm.body_rate) == (True, True)
+    assert att_sub.update() is not None
+    assert rates_sub.update() is None

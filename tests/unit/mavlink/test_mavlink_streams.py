@@ -214,3 +214,16 @@ def test_set_message_interval_is_per_link():
         assert h.links[1].stream_rate_hz("EXTENDED_SYS_STATE") == 5.0
     finally:
         h.close()
+
+
+def test_heartbeat_flight_termination_on_kill_or_lockdown(h):
+    from fcu.msg.outputs import ActuatorArmed
+
+    status = VehicleStatus(h.now_us, arming_state=ARMED, nav_state=NavState.POSCTL)
+    assert heartbeat_after(h, status).system_status == 4
+    h.bus.publish(topics.actuator_armed, ActuatorArmed(h.now_us, armed=True, kill=True))
+    assert heartbeat_after(h, status).system_status == 8
+    h.bus.publish(topics.actuator_armed, ActuatorArmed(h.now_us, armed=True, lockdown=True))
+    assert heartbeat_after(h, status).system_status == 8
+    h.bus.publish(topics.actuator_armed, ActuatorArmed(h.now_us, armed=True))
+    assert heartbeat_after(h, status).system_status == 4
