@@ -51,7 +51,7 @@ from fcu.mavlink.setpoints import (
 from fcu.mavlink.streams import SPECS, STREAMS_BY_ID, StreamEncoder
 from fcu.mavlink.wire import spec
 from fcu.msg import topics
-from fcu.msg.commands import MavlinkLog, Severity, VehicleCmdResult, VehicleCommand
+from fcu.msg.commands import MavlinkLog, Severity, VehicleCmdResult, VehicleCommand, VehicleCommandAck
 from fcu.msg.offboard import (
     OffboardControlMode,
     TrajectorySetpoint,
@@ -303,9 +303,12 @@ class MavlinkReceiver:
     # --- helpers ---------------------------------------------------------------------------
 
     def _ack(self, link: MavlinkLink, command: int, result: int, target_system: int,
-             target_component: int) -> None:
-        link.send_payload(_COMMAND_ACK, _COMMAND_ACK.pack(command & 0xFFFF, int(result) & 0xFF, 0, 0,
-                                                          target_system & 0xFF, target_component & 0xFF))
+             target_component: int, now_us: int = 0) -> None:
+        """Answer a command handled here; like every ACK it goes out on every link (PX4 sends
+        COMMAND_ACK on all links, addressed to the sender) via ``vehicle_command_ack``."""
+        self.bus.publish(topics.vehicle_command_ack, VehicleCommandAck(
+            now_us, command & 0xFFFF, int(result) & 0xFF, target_system=target_system & 0xFF,
+            target_component=target_component & 0xFF))
 
     def _text(self, now_us: int, text: str, severity: int = Severity.CRITICAL) -> None:
         self.bus.publish(topics.mavlink_log, MavlinkLog(now_us, text, severity))
@@ -368,7 +371,7 @@ class MavlinkReceiver:
             link.stats.rx_ignored += 1
             return
         if abs(msg.param5 - _INT32_MAX) < 256.0 and abs(msg.param6 - _INT32_MAX) < 256.0:
-            self._ack(link, msg.command, VehicleCmdResult.DENIED, src_s, src_c)
+            self._ack(link, msg.command, VehicleCmdResult.DENIED, src_s, src_c, now_us)
             return
         cmd = VehicleCommand(now_us, msg.command, msg.param1, msg.param2, msg.param3, msg.param4,
                              msg.param5, msg.param6, msg.param7, msg.target_system, msg.target_component,
@@ -383,7 +386,7 @@ class MavlinkReceiver:
             return
         x, y = msg.x, msg.y
         if x == _INT_NAN and y == _INT_NAN:
-            self._ack(link, msg.command, VehicleCmdResult.DENIED, src_s, src_c)
+            self._ack(link, msg.command, VehicleCmdResult.DENIED, src_s, src_c, now_us)
             return
         if x == _INT32_MAX and y == _INT32_MAX:
             lat = lon = math.nan
@@ -401,7 +404,7 @@ class MavlinkReceiver:
             return
         result = local(link, cmd, now_us)
         if result is not None:
-            self._ack(link, cmd.command, result, cmd.source_system, cmd.source_component)
+            self._ack(link, cmd.command, result, cmd.source_system, cmd.source_component, now_us)
 
     def _on_set_mode(self, link: MavlinkLink, msg: mavlink2.MAVLink_message, now_us: int) -> None:
         if msg.target_system != self.sysid:

@@ -199,3 +199,22 @@ def test_manual_control_and_rc_override_published(h):
     h.send(h.peer.mav.rc_channels_override_encode(1, 1, 1500, 1600, 1000, 1500, *([65535] * 4)))
     rc = rc_sub.update()
     assert rc.values[:4] == (1500, 1600, 1000, 1500) and rc.channel_count == 4
+
+
+def test_acks_of_commands_answered_by_mavlink_go_out_on_every_link():
+    from mavlink_harness import Harness
+
+    h = Harness(("onboard", "normal"))
+    try:
+        gcs = h.peers[1]
+        for p in h.peers:
+            p.poll(0.05)
+            p.inbox.clear()
+        h.command_long(511, 0.0, 100000.0)  # SET_MESSAGE_INTERVAL HEARTBEAT from the first peer
+        h.tick(2)
+        gcs.poll(0.05)
+        for peer in h.peers:
+            acks = [a for a in peer.of_type("COMMAND_ACK") if a.command == 511]
+            assert [(a.result, a.target_system, a.target_component) for a in acks] == [(4, 255, 190)]
+    finally:
+        h.close()
