@@ -57,6 +57,7 @@ PROFILE_RATES_HZ: dict[str, dict[str, float]] = {
         "GLOBAL_POSITION_INT": 50.0, "GPS_RAW_INT": GPS_RATE_HZ, "GPS_GLOBAL_ORIGIN": 1.0,
         "BATTERY_STATUS": 0.5, "VFR_HUD": 10.0, "ALTITUDE": 10.0, "POSITION_TARGET_LOCAL_NED": 10.0,
         "SERVO_OUTPUT_RAW": 10.0, "TIMESYNC": 10.0, "SYSTEM_TIME": 1.0, "RC_CHANNELS": 20.0,
+        "ODOMETRY": 30.0,
         "ESC_INFO": 10.0, "ESC_STATUS": 10.0,
     },
 }
@@ -108,6 +109,7 @@ STREAMS: dict[str, StreamDef] = {s.name: s for s in (
               topics.vehicle_local_position),
     StreamDef("GLOBAL_POSITION_INT", M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, "global_position_int",
               topics.vehicle_global_position),
+    StreamDef("ODOMETRY", M.MAVLINK_MSG_ID_ODOMETRY, "odometry", topics.vehicle_local_position),
     StreamDef("GPS_RAW_INT", M.MAVLINK_MSG_ID_GPS_RAW_INT, "gps_raw_int", topics.vehicle_global_position),
     StreamDef("GPS_GLOBAL_ORIGIN", M.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN, "gps_global_origin"),
     StreamDef("BATTERY_STATUS", M.MAVLINK_MSG_ID_BATTERY_STATUS, "battery_status"),
@@ -155,6 +157,8 @@ _ATTITUDE = spec("ATTITUDE")
 _ATTITUDE_QUATERNION = spec("ATTITUDE_QUATERNION")
 _ATTITUDE_TARGET = spec("ATTITUDE_TARGET")
 _LOCAL_POSITION_NED = spec("LOCAL_POSITION_NED")
+_ODOMETRY = spec("ODOMETRY")
+_NAN = float("nan")
 _GLOBAL_POSITION_INT = spec("GLOBAL_POSITION_INT")
 _GPS_RAW_INT = spec("GPS_RAW_INT")
 _GPS_GLOBAL_ORIGIN = spec("GPS_GLOBAL_ORIGIN")
@@ -370,6 +374,27 @@ class StreamEncoder:
             return None
         return _LOCAL_POSITION_NED.pack((lp.timestamp_us // 1000) & 0xFFFFFFFF,
                                         lp.x, lp.y, lp.z, lp.vx, lp.vy, lp.vz)
+
+    def odometry(self, now_us: int) -> bytes | None:
+        """PX4's ODOMETRY from ekf2's vehicle_odometry: pose in LOCAL_NED, velocity in LOCAL_NED
+        (ekf2's velocity frame), body rates, diagonal variances (eph², epv²), estimator type
+        AUTOPILOT; other covariance entries NaN."""
+        lp = self._c_vehicle_local_position.latest
+        att = self._c_vehicle_attitude.latest
+        if lp is None or att is None:
+            return None
+        av = self._c_vehicle_angular_velocity.latest
+        p, q, r = av.xyz if av is not None else _ZERO3
+        w, x, y, z = att.q
+        hvar, vvar = lp.eph * lp.eph, lp.epv * lp.epv
+        pose = [_NAN] * 21
+        pose[0] = pose[6] = hvar
+        pose[11] = vvar
+        vel = [_NAN] * 21
+        return _ODOMETRY.pack(lp.timestamp_sample_us or lp.timestamp_us, lp.x, lp.y, lp.z, w, x, y, z,
+                              lp.vx, lp.vy, lp.vz, p, q, r, *pose, *vel,
+                              M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_LOCAL_NED, 0,
+                              M.MAV_ESTIMATOR_TYPE_AUTOPILOT, 0)
 
     def global_position_int(self, now_us: int) -> bytes | None:
         """relative_alt = alt − home alt (mm) when home altitude is valid, else −local z."""

@@ -303,3 +303,19 @@ def test_seed_setpoint_combinations_fly(scenario):
     assert abs(s.pos.y - 2.0) < 0.3 and abs(s.pos.z + 4.0) < 0.3 and s.pos.x > 7.0
     s.stream(lambda: local(0b1100_0000_0000, pos=(0.0, 0.0, -3.0)), 10.0)  # position + vel + acc (zero ff)
     assert abs(s.pos.x) < 0.3 and abs(s.pos.y) < 0.3 and abs(s.pos.z + 3.0) < 0.3
+
+
+def test_onboard_link_streams_odometry_at_30_hz(scenario):
+    s = scenario
+    s.stream(lambda: s.position_sp(1.0, 0, -3.0, yaw=0.0), 0.5)
+    s.set_mode(6)
+    s.arm()
+    s.stream(lambda: s.position_sp(1.0, 0, -3.0, yaw=0.0), 8.0)
+    before = len(s.client.of_type("ODOMETRY"))
+    s.stream(lambda: s.position_sp(1.0, 0, -3.0, yaw=0.0), 2.0)
+    odo = s.client.of_type("ODOMETRY")[before:]
+    assert 55 <= len(odo) <= 65
+    o = odo[-1]
+    assert (o.frame_id, o.child_frame_id, o.estimator_type) == (1, 1, 8)
+    assert abs(o.x - s.pos.x) < 0.05 and abs(o.z - s.pos.z) < 0.05 and abs(o.x - 1.0) < 0.3
+    assert abs(o.q[0]) > 0.99
