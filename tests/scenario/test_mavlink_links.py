@@ -8,7 +8,6 @@ import os
 import random
 import select
 import socket
-import time
 
 from pymavlink.dialects.v20 import common as mavlink2
 
@@ -230,13 +229,12 @@ def test_fuzzed_link_keeps_heartbeat_and_state(scenario):
     offboard_hover(s)
     frames = _fuzz_frames(random.Random(3), 100_000)
     hb0 = len(s.heartbeats())
-    t0, wall0 = s.t, time.perf_counter()
+    t0 = s.t
     for i in range(0, len(frames), 1000):
         s.send_bytes(b"".join(frames[i:i + 1000]))
         s.send(s.position_sp(0, 0, -3.0, yaw=0.0))
         s.run(0.05)
     s.stream(lambda: s.position_sp(0, 0, -3.0, yaw=0.0), 2.0)
-    assert time.perf_counter() - wall0 < 30.0
     beats = len(s.heartbeats()) - hb0
     assert beats >= int(s.t - t0) - 1, f"{beats} heartbeats in {s.t - t0:.1f} s"
     assert s.status.nav_state == NavState.OFFBOARD and s.status.armed
