@@ -5,9 +5,10 @@ every module to a :class:`fcu.scheduler.Scheduler` in PX4's data-flow order, and
 whatever clock it is given: :class:`hil.clock.RealTimeClock` for ``fcu-emu sim``,
 :class:`hil.clock.LockstepClock` for tests and ``--lockstep``. The order within one 400 Hz tick:
 
-    mavlink_rx → rc_input(s) → rc_update → manual_control → groundtruth → ekf2 → land_detector →
-    commander → flight_mode_manager → mc_pos_control → mc_att_control → mc_rate_control →
-    control_allocator → simulator → mavlink_tx
+    mavlink_rx → mavlink_mission → rc_input(s) → rc_update → manual_control → groundtruth →
+    battery_simulator → ekf2 → land_detector → commander → flight_mode_manager →
+    mc_pos_control → mc_att_control → mc_rate_control → control_allocator → (output) →
+    simulator → (esc_log) → mavlink_tx → (param_autosave)
 
 so a setpoint received at the start of a tick can reach the motors within the same tick, and
 telemetry sent at its end shows that tick's state.
