@@ -13,9 +13,11 @@ from __future__ import annotations
 from fcu.msg.status import ArmDisarmReason
 
 
-class Hysteresis:
-    """A boolean that turns true only after being requested true for ``delay_us`` (PX4
-    ``systemlib::Hysteresis`` with a false→true delay)."""
+class _DelayedTrue:
+    """A boolean that turns true only after being requested true for ``delay_us`` and false at
+    once (PX4 ``systemlib::Hysteresis`` with a false→true delay). Unlike
+    :class:`fcu.hysteresis.Hysteresis` it reports when it will switch (``switch_time_us``, also
+    while already true), which the commander's quiet path uses to sleep until it is due."""
 
     def __init__(self) -> None:
         self.state = False
@@ -46,8 +48,8 @@ NEVER_US = 1 << 62
 
 class AutoDisarm:
     def __init__(self) -> None:
-        self._landed = Hysteresis()
-        self._killed = Hysteresis()
+        self._landed = _DelayedTrue()
+        self._killed = _DelayedTrue()
 
     def reset(self, now_us: int) -> None:
         """Forget both timers (on every arming-state change: PX4 resets them while disarmed)."""

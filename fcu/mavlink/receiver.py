@@ -99,7 +99,6 @@ _IDENTITY = (1.0, 0.0, 0.0, 0.0)
 
 Handler = Callable[[MavlinkLink, mavlink2.MAVLink_message, int], None]
 
-_COMMAND_ACK = spec("COMMAND_ACK")
 _TIMESYNC = spec("TIMESYNC")
 _PING = spec("PING")
 _MESSAGE_INTERVAL = spec("MESSAGE_INTERVAL")
@@ -302,8 +301,8 @@ class MavlinkReceiver:
 
     # --- helpers ---------------------------------------------------------------------------
 
-    def _ack(self, link: MavlinkLink, command: int, result: int, target_system: int,
-             target_component: int, now_us: int = 0) -> None:
+    def _ack(self, command: int, result: int, target_system: int, target_component: int,
+             now_us: int) -> None:
         """Answer a command handled here; like every ACK it goes out on every link (PX4 sends
         COMMAND_ACK on all links, addressed to the sender) via ``vehicle_command_ack``."""
         self.bus.publish(topics.vehicle_command_ack, VehicleCommandAck(
@@ -371,7 +370,7 @@ class MavlinkReceiver:
             link.stats.rx_ignored += 1
             return
         if abs(msg.param5 - _INT32_MAX) < 256.0 and abs(msg.param6 - _INT32_MAX) < 256.0:
-            self._ack(link, msg.command, VehicleCmdResult.DENIED, src_s, src_c, now_us)
+            self._ack(msg.command, VehicleCmdResult.DENIED, src_s, src_c, now_us)
             return
         cmd = VehicleCommand(now_us, msg.command, msg.param1, msg.param2, msg.param3, msg.param4,
                              msg.param5, msg.param6, msg.param7, msg.target_system, msg.target_component,
@@ -386,7 +385,7 @@ class MavlinkReceiver:
             return
         x, y = msg.x, msg.y
         if x == _INT_NAN and y == _INT_NAN:
-            self._ack(link, msg.command, VehicleCmdResult.DENIED, src_s, src_c, now_us)
+            self._ack(msg.command, VehicleCmdResult.DENIED, src_s, src_c, now_us)
             return
         if x == _INT32_MAX and y == _INT32_MAX:
             lat = lon = math.nan
@@ -404,7 +403,7 @@ class MavlinkReceiver:
             return
         result = local(link, cmd, now_us)
         if result is not None:
-            self._ack(link, cmd.command, result, cmd.source_system, cmd.source_component, now_us)
+            self._ack(cmd.command, result, cmd.source_system, cmd.source_component, now_us)
 
     def _on_set_mode(self, link: MavlinkLink, msg: mavlink2.MAVLink_message, now_us: int) -> None:
         if msg.target_system != self.sysid:
