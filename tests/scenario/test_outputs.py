@@ -96,11 +96,20 @@ class Recorder:
         self.obs = observer
         self.escs = escs
         self.bus = None
+        self.driver = None
+        """The output driver; frames seen in a tick during which its (wall-clock) stall watchdog
+        wrote are listed in ``watchdog_ticks`` — a lockstep run may pause longer than 50 ms of
+        wall time, and then the watchdog rightly sends the disarmed values."""
+        self.watchdog_ticks: set[int] = set()
+        self._watchdog_writes = 0
         self.raw: list[tuple[int, tuple[float, ...] | None, list[int]]] = []
         self.servo: list[tuple[int, list[tuple[int, float]]]] = []
         self._next_esc_us = 0
 
     def update(self, now_us: int) -> None:
+        if self.driver is not None and self.driver.stats.watchdog_writes != self._watchdog_writes:
+            self._watchdog_writes = self.driver.stats.watchdog_writes
+            self.watchdog_ticks.add(now_us)
         m = self.bus.latest(actuator_motors) if self.bus is not None else None
         for _src, dtid, msg in self.obs.transfers():
             if dtid == RAW_COMMAND:
@@ -155,6 +164,7 @@ def test_lockstep_flight_rawcommand_follows_px4_scaling_and_esc_status_comes_bac
     rec = Recorder(obs, escs=True)
     s = OutputScenario([f"dronecan+virtual://{chan}?arm=1"], VehicleConfig(param_files=(RIG_DRONECAN,)),
                        extra_modules=[rec], dialect=dialect)
+    rec.driver = s.outputs[0]
     v = s.vehicle
     esc_log = EscLogModule(v.bus, tmp_path / "esc.csv", motor_speeds=lambda: v.model.motor_outputs)
     v.scheduler.add(esc_log)  # what `--esc-log FILE` adds (simulated dynamics + real ESCs)
@@ -170,7 +180,9 @@ def test_lockstep_flight_rawcommand_follows_px4_scaling_and_esc_status_comes_bac
         # PX4's output_limit leaves INIT at most INIT_TIME_US after the first arming
         flight = [r for r in rec.raw[n_armed:] if r[0] >= t_armed + INIT_TIME_US + 5000]
         assert len(flight) >= 5.4 * 390  # one RawCommand per 400 Hz output cycle
-        for _t, u, cmds in flight:
+        for t, u, cmds in flight:
+            if t in rec.watchdog_ticks:
+                continue
             assert u is not None and len(cmds) == 4
             for k in range(4):
                 assert abs(cmds[k] - expected_raw(u[k])) <= 0.5 + 1e-6, (u[k], cmds[k])
