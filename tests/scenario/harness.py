@@ -89,9 +89,10 @@ class Client:
 class Scenario:
     """A lockstep vehicle with one onboard-profile MAVLink link and a client on it."""
 
-    def __init__(self, config: VehicleConfig | None = None, profile: str = "onboard") -> None:
+    def __init__(self, config: VehicleConfig | None = None, profile: str = "onboard",
+                 rc_inputs=()) -> None:
         self.link = open_link("udp://127.0.0.1:0", profile)
-        self.vehicle = SimulatedVehicle(LockstepClock(), config, links=[self.link])
+        self.vehicle = SimulatedVehicle(LockstepClock(), config, links=[self.link], rc_inputs=rc_inputs)
         self.client = Client(self.link.transport.local_address)
         self.heartbeat_period_s: float | None = None
         """Set (e.g. 1.0) to have ``run`` send the client's GCS HEARTBEAT periodically, as a

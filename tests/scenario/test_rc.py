@@ -19,12 +19,10 @@ import math
 import pytest
 
 from drivers.rc.virtual import VirtualCrsfInput, VirtualSbusInput
-from fcu.mavlink import open_link
 from fcu.msg import NavState
 from fcu.msg.topics import actuator_armed, vehicle_angular_velocity, vehicle_attitude
-from hil.clock import LockstepClock
-from hil.runner import SimulatedVehicle, VehicleConfig
-from tests.scenario.harness import Client, Scenario
+from hil.runner import VehicleConfig
+from tests.scenario.harness import Scenario
 
 ACCEPTED = 0
 CRITICAL, INFO = 2, 6
@@ -47,16 +45,9 @@ def us(v: float) -> int:
 class RcScenario(Scenario):
     """:class:`Scenario` with a virtual receiver (or none) given to the vehicle."""
 
-    def __init__(self, config: VehicleConfig, rc=None) -> None:  # noqa: D107 - mirrors Scenario
-        self.link = open_link("udp://127.0.0.1:0", "onboard")
+    def __init__(self, config: VehicleConfig, rc=None) -> None:
         self.rc = rc
-        self.vehicle = SimulatedVehicle(LockstepClock(), config, links=[self.link],
-                                        rc_inputs=[rc] if rc is not None else [])
-        self.client = Client(self.link.transport.local_address)
-        self.heartbeat_period_s = None
-        self._next_heartbeat_s = 0.0
-        self.send(self.client.mav.heartbeat_encode(6, 8, 0, 0, 0, 4))
-        self.run(0.1)
+        super().__init__(config, rc_inputs=[rc] if rc is not None else [])
 
     def sticks(self, roll: float = 0.0, pitch: float = 0.0, throttle: float = 0.0, yaw: float = 0.0) -> None:
         self.rc.set_channels((us(roll), us(pitch), us(throttle), us(yaw)))
