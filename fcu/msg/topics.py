@@ -98,3 +98,25 @@ telemetry_status = Topic("telemetry_status", TelemetryStatus, queue_len=8)
 from fcu.msg.mission import Mission  # noqa: E402
 
 mission = Topic("mission", Mission)
+
+# Raw sensors: published by hil/sensors (built-in world) or hil/bridge (external simulator),
+# read by the estimator and the sensor telemetry streams.
+from fcu.msg.sensors import (  # noqa: E402
+    DifferentialPressure,
+    DistanceSensor,
+    SensorAccel,
+    SensorBaro,
+    SensorGps,
+    SensorGyro,
+    SensorMag,
+    SensorOpticalFlow,
+)
+
+sensor_accel = Topic("sensor_accel", SensorAccel)
+sensor_gyro = Topic("sensor_gyro", SensorGyro)
+sensor_mag = Topic("sensor_mag", SensorMag)
+sensor_baro = Topic("sensor_baro", SensorBaro)
+sensor_gps = Topic("sensor_gps", SensorGps)
+differential_pressure = Topic("differential_pressure", DifferentialPressure)
+distance_sensor = Topic("distance_sensor", DistanceSensor)
+sensor_optical_flow = Topic("sensor_optical_flow", SensorOpticalFlow)
