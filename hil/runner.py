@@ -1,14 +1,18 @@
-"""A run: airframe parameters + simulated world + the autopilot's modules on one clock.
+"""A run: airframe parameters + a world + the autopilot's modules on one clock.
 
-:class:`SimulatedVehicle` builds a whole PX4-like quadcopter on a :class:`fcu.bus.Bus`, adds
-every module to a :class:`fcu.scheduler.Scheduler` in PX4's data-flow order, and runs it on
-whatever clock it is given: :class:`hil.clock.RealTimeClock` for ``fcu-emu sim``,
-:class:`hil.clock.LockstepClock` for tests and ``--lockstep``. The order within one 400 Hz tick:
+:class:`SimulatedVehicle` builds a PX4-like vehicle on a :class:`fcu.bus.Bus`: the inputs, a
+world (:class:`hil.startup.SimulatedWorld` with a vehicle model, or an external simulator's
+bridge), and the autopilot apps PX4's start scripts pick for the vehicle type
+(:data:`hil.startup.AUTOPILOT_APPS`); it adds every module to a :class:`fcu.scheduler.Scheduler`
+in PX4's data-flow order and runs it on whatever clock it is given:
+:class:`hil.clock.RealTimeClock` for ``fcu-emu sim``, :class:`hil.clock.LockstepClock` for tests
+and ``--lockstep``. The order within one 400 Hz tick, for a multicopter in the built-in world:
 
-    mavlink_rx → mavlink_mission → rc_input(s) → rc_update → manual_control → groundtruth →
-    battery_simulator → ekf2 → land_detector → commander → flight_mode_manager →
-    mc_pos_control → mc_att_control → mc_rate_control → control_allocator → (output) →
-    simulator → (esc_log) → mavlink_tx → (param_autosave)
+    mavlink_rx → mavlink_mission → rc_input(s) → rc_update → manual_control →
+    [world sense: groundtruth → battery_simulator] → ekf2 → land_detector → commander →
+    flight_mode_manager → mc_pos_control → mc_att_control → mc_rate_control →
+    control_allocator → (output) → [world act: simulator] → (esc_log) → mavlink_tx →
+    (param_autosave)
 
 so a setpoint received at the start of a tick can reach the motors within the same tick, and
 telemetry sent at its end shows that tick's state.
@@ -22,20 +26,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from drivers.rc.base import RcInputModule
-from fcu.allocation.module import ControlAllocator
 from fcu.bus import Bus
-from fcu.commander.commander import Commander
-from fcu.control.mc.attitude_control import MulticopterAttitudeControl
-from fcu.control.mc.position_control import MulticopterPositionControl
-from fcu.control.mc.rate_control import MulticopterRateControl
-from fcu.estimator.module import EstimatorModule
-from fcu.land_detector.module import LandDetectorModule
 from fcu.mavlink.endpoint import MavlinkEndpoint
 from fcu.mavlink.link import MavlinkLink
 from fcu.mavlink.mission_protocol import MavlinkMissionProtocol
 from fcu.msg import ActuatorMotors, VehicleLocalPosition, VehicleStatus
 from fcu.msg.topics import actuator_motors, vehicle_local_position, vehicle_status
-from fcu.navigation.flight_mode_manager import FlightModeManager
 from fcu.output import OutputModule
 from fcu.output.esc_log import EscLogModule
 from fcu.params import Parameters
@@ -44,10 +40,10 @@ from fcu.params.registry import fcu_definitions
 from fcu.params.storage import ParamAutosave, snapshot_baseline
 from fcu.rc.modules import ManualControlModule, RcUpdateModule
 from fcu.scheduler import Scheduler
-from hil.dynamics.module import DynamicsModule
+from hil.dynamics.base import VehicleModel
+from hil.dynamics.multicopter import multicopter_from_params
 from hil.params import hil_definitions
-from hil.sensors.battery import BatterySimulatorModule
-from hil.sensors.groundtruth import GroundTruthModule
+from hil.startup import SimulatedWorld, StartContext, UnsupportedVehicleType, World, autopilot_apps
 
 PX4_SITL_HOME = (47.397742, 8.545594, 488.0)
 """PX4 SITL's default home: lat deg, lon deg, alt m AMSL."""
@@ -102,7 +98,14 @@ def build_parameters(config: VehicleConfig) -> tuple[Parameters, ParamAutosave |
 
 
 class SimulatedVehicle:
-    """A simulated PX4 multicopter: autopilot modules + dynamics + MAVLink links on a clock.
+    """A simulated PX4 vehicle: inputs + a world + the vehicle type's autopilot apps on a clock.
+
+    The modules come from :mod:`hil.startup`: the world's sense modules, the autopilot apps of
+    the world's vehicle type (``AUTOPILOT_APPS``, PX4's rc.mc_apps / rc.fw_apps /
+    rc.rover_apps), the world's act modules; see the module docstring for the tick order.
+    Each app is kept as an attribute (``estimator``, ``land_detector``, ``commander``,
+    ``flight_mode_manager``, ``position_control``, ``attitude_control``, ``rate_control``,
+    ``control_allocator`` for a multicopter) and in ``apps`` (attr -> module).
 
     Args:
         clock: the run's clock (real time, lockstep or manual).
@@ -110,42 +113,62 @@ class SimulatedVehicle:
         links: open MAVLink links to serve (may be empty).
         outputs: opened actuator output drivers (``drivers.output.open_output``); when given, an
             :class:`fcu.output.OutputModule` drives them right after the allocator.
-        model: the vehicle model; default the multicopter from the airframe's parameters
-            (``hil.dynamics.bench.BenchVehicle`` for a vehicle on a test stand).
-        extra_modules: more modules, run after the simulator and before mavlink_tx.
+        model: the vehicle model for the built-in world; default the multicopter from the
+            airframe's parameters (``hil.dynamics.bench.BenchVehicle`` for a test stand).
+        extra_modules: more modules, run after the world's act modules and before mavlink_tx.
         params: what ``build_parameters(config)`` returned, if already built; default: build.
         esc_log: write a 10 Hz CSV of motor commands, simulated rotor outputs and ESC feedback.
         rc_inputs: opened RC receivers (``drivers.rc.open_rc_input``), each polled by an
             :class:`drivers.rc.base.RcInputModule`; rc_update and manual_control always run (a
             MAVLink joystick needs manual_control even without a receiver).
+        world: a factory ``world(ctx) -> hil.startup.World`` replacing the built-in world
+            (e.g. an external-simulator bridge); ``model`` must then be None.
+        vehicle_name: the vehicle's registry name, for the banner and error messages.
+
+    Raises:
+        hil.startup.UnsupportedVehicleType: the world's vehicle type has no autopilot apps.
     """
 
     def __init__(self, clock, config: VehicleConfig | None = None,
                  links: Sequence[MavlinkLink] = (), outputs: Sequence = (),
-                 model=None, extra_modules: Iterable = (),
+                 model: VehicleModel | None = None, extra_modules: Iterable = (),
                  params: tuple[Parameters, ParamAutosave | None] | None = None,
                  esc_log: Path | None = None,
-                 rc_inputs: Sequence = ()) -> None:
+                 rc_inputs: Sequence = (),
+                 world: Callable[[StartContext], World] | None = None,
+                 vehicle_name: str = "") -> None:
         self.config = config or VehicleConfig()
         self.clock = clock
         self.bus = Bus()
         self.params, self.param_autosave = params if params is not None else build_parameters(self.config)
         self.rng = random.Random(self.config.seed)
-        lat, lon, alt = self.config.home
         bus, params = self.bus, self.params
+        ctx = StartContext(bus, params, self.rng, self.config.home, clock)
+        self.start_context = ctx
 
-        self.dynamics = DynamicsModule(bus, params, model)
-        self.model = self.dynamics.model
-        self.groundtruth = GroundTruthModule(bus, params, self.model, lat, lon, alt)
-        self.estimator = EstimatorModule(bus, params, self.rng)
-        self.battery = BatterySimulatorModule(bus, params)
-        self.land_detector = LandDetectorModule(bus, params)
-        self.commander = Commander(bus, params)
-        self.flight_mode_manager = FlightModeManager(bus, params)
-        self.position_control = MulticopterPositionControl(bus, params)
-        self.attitude_control = MulticopterAttitudeControl(bus, params)
-        self.rate_control = MulticopterRateControl(bus, params)
-        self.control_allocator = ControlAllocator(bus, params)
+        if world is not None:
+            if model is not None:
+                raise ValueError("give either a model (built-in world) or a world, not both")
+            self.world: World = world(ctx)
+        else:
+            if model is None:
+                model = multicopter_from_params(params)
+            self.world = SimulatedWorld(ctx, model, vehicle_name)
+        self.model = self.world.model
+        self.dynamics = getattr(self.world, "dynamics", None)
+        self.groundtruth = getattr(self.world, "groundtruth", None)
+        self.battery = getattr(self.world, "battery", None)
+        try:
+            app_list = autopilot_apps(self.world.vehicle_type, vehicle_name)
+        except UnsupportedVehicleType:
+            self.world.close()
+            raise
+        self.apps: dict[str, object] = {}
+        for app in app_list:
+            module = app.factory(ctx)
+            self.apps[app.attr] = module
+            setattr(self, app.attr, module)
+
         self.mavlink = MavlinkEndpoint(bus, params, list(links))
         self.output = OutputModule(bus, params, list(outputs)) if outputs else None
         rotor_outputs = lambda: getattr(self.model, "motor_outputs", ())  # noqa: E731
@@ -158,10 +181,8 @@ class SimulatedVehicle:
         self.scheduler = Scheduler(clock, tick_hz=float(params["IMU_GYRO_RATEMAX"]))
         receiver, streamer = self.mavlink.modules
         for module in (receiver, self.mission, *self.rc_inputs, self.rc_update, self.manual_control,
-                       self.groundtruth, self.battery, self.estimator, self.land_detector,
-                       self.commander, self.flight_mode_manager, self.position_control,
-                       self.attitude_control, self.rate_control, self.control_allocator,
-                       *([self.output] if self.output else []), self.dynamics,
+                       *self.world.sense_modules, *self.apps.values(),
+                       *([self.output] if self.output else []), *self.world.act_modules,
                        *([self.esc_log] if self.esc_log else []),
                        *extra_modules, streamer,
                        *([self.param_autosave] if self.param_autosave else [])):
@@ -210,6 +231,7 @@ class SimulatedVehicle:
             self.param_autosave.close()
         for rc in self.rc_inputs:
             rc.receiver.close()
+        self.world.close()
         self.mavlink.close()
 
     def close(self) -> None:

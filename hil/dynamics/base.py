@@ -13,6 +13,9 @@ from typing import Protocol, runtime_checkable
 
 from fcu.msg._types import ZERO3, Quat, Vec3
 
+VEHICLE_TYPES: tuple[str, ...] = ("multicopter", "fixedwing", "rover")
+"""The values of :attr:`VehicleModel.vehicle_type` (VTOLs are "fixedwing" models with motors)."""
+
 
 @runtime_checkable
 class VehicleModel(Protocol):
