@@ -7,14 +7,17 @@ it (GCS link 18570 → 14550, offboard/API link 14580 → 14540), in real time b
 from __future__ import annotations
 
 import argparse
+import errno
 import signal
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
+from urllib.parse import parse_qsl, urlsplit
 
-from drivers.output import install_signal_handlers, open_output
+from drivers.output import SignalExit, install_signal_handlers, open_output
+from drivers.output.registry import is_real_output_url
+from drivers.output.signals import begin_shutdown, reset_shutdown
 from drivers.rc.registry import open_rc_input
 from drivers.url import DriverError
 from fcu.mavlink.endpoint import EndpointConfig, LinkConfig
@@ -32,11 +35,14 @@ def parse_link(url: str) -> LinkConfig:
     parts = urlsplit(url)
     query = parse_qsl(parts.query)
     modes = [v for k, v in query if k == "mode"]
-    rest = [(k, v) for k, v in query if k != "mode"]
     profile = modes[-1] if modes else ("normal" if parts.scheme == "serial" else "onboard")
     if profile not in LINK_PROFILES:
         raise argparse.ArgumentTypeError(f"{url}: mode must be one of {', '.join(LINK_PROFILES)}")
-    return LinkConfig(urlunsplit(parts._replace(query=urlencode(rest))), profile)
+    # The URL is kept as written, less its mode= items (urlunsplit would drop the "//" of an
+    # empty host: serial:///dev/ttyAMA0 → serial:/dev/ttyAMA0).
+    base, _, query_text = url.partition("?")
+    kept = [item for item in query_text.split("&") if item and item.partition("=")[0] != "mode"]
+    return LinkConfig(f"{base}?{'&'.join(kept)}" if kept else base, profile)
 
 
 def parse_param(text: str) -> tuple[str, float | int]:
@@ -118,24 +124,65 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def unsafe_output_reason(args: argparse.Namespace) -> str | None:
+    """Why real outputs cannot run with these options (None = they can): a real ESC or servo
+    must see commands at the rate of the wall clock, and the DroneCAN rate cap and the stall
+    watchdog run on it, so neither lockstep nor a speed factor other than 1 is allowed."""
+    if not args.output:
+        return None
+    if args.lockstep:
+        pace = "--lockstep"
+    elif args.speed != 1.0:
+        pace = f"--speed {args.speed:g}"
+    else:
+        return None
+    real = [url for url in args.output if is_real_output_url(url)]
+    if not real:
+        return None
+    return (f"real outputs run in real time only: {pace} would drive {', '.join(real)} at simulated "
+            "time (use virtual:// or sim:// outputs for faster-than-real-time runs)")
+
+
+def _say(text: str, file=None) -> None:
+    """Print, ignoring a terminal that has gone away (SIGHUP after an SSH session closed)."""
+    try:
+        print(text, file=file or sys.stdout, flush=True)
+    except (OSError, ValueError):
+        pass
+
+
+def _open_error(what: str, exc: BaseException) -> int:
+    hint = " (another fcu-emu? use --instance N)" if getattr(exc, "errno", None) == errno.EADDRINUSE else ""
+    _say(f"fcu-emu: cannot open {what}: {exc}{hint}", sys.stderr)
+    return 2
+
+
 def run_sim(args: argparse.Namespace) -> int:
+    # First of all: from here on every terminating signal disarms whatever output is open.
+    reset_shutdown()
+    install_signal_handlers()
+    reason = unsafe_output_reason(args)
+    if reason is not None:
+        _say(f"fcu-emu: {reason}", sys.stderr)
+        return 2
     links_cfg = list(args.mavlink)
     if not args.no_sitl_links:
         links_cfg = [*EndpointConfig.sitl(args.instance).links, *links_cfg]
     try:
         links = EndpointConfig(tuple(links_cfg)).open()
     except (DriverError, OSError, ValueError) as exc:
-        print(f"fcu-emu: cannot open MAVLink link: {exc}", file=sys.stderr)
-        return 2
+        return _open_error("MAVLink link", exc)
     airframe = args.airframe
     if airframe is None:
         stored = args.param_file is not None and args.param_file.exists()
         try:
             airframe = int(read_param_file(args.param_file).get("SYS_AUTOSTART", 4001)) if stored else 4001
         except ParamStorageError as exc:
-            print(f"fcu-emu: {exc}", file=sys.stderr)
+            _say(f"fcu-emu: {exc}", sys.stderr)
             return 2
-    config = VehicleConfig(airframe=airframe, params=dict(args.param), param_files=tuple(args.params_file),
+    params = dict(args.param)
+    params.setdefault("MAV_SYS_ID", args.instance + 1)  # PX4 SITL's rcS: instance N is system N + 1
+    config = VehicleConfig(airframe=airframe, params=params, param_files=tuple(args.params_file),
                            home=args.home, seed=args.seed, param_file=args.param_file,
                            mission_file=args.mission_file)
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
@@ -147,8 +194,7 @@ def run_sim(args: argparse.Namespace) -> int:
         except (DriverError, OSError, ValueError) as exc:
             for item in [*links, *rc_inputs]:
                 item.close()
-            print(f"fcu-emu: cannot open RC input {url}: {exc}", file=sys.stderr)
-            return 2
+            return _open_error(f"RC input {url}", exc)
     on_bench = args.command == "bench" or getattr(args, "no_sim", False)
     try:
         built = build_parameters(config)
@@ -161,43 +207,44 @@ def run_sim(args: argparse.Namespace) -> int:
     except (DriverError, OSError, ValueError, KeyError) as exc:  # ParamStorageError is a ValueError
         for item in [*links, *outputs, *rc_inputs]:
             item.close()
-        print(f"fcu-emu: {exc}", file=sys.stderr)
+        _say(f"fcu-emu: {exc}", sys.stderr)
         return 2
 
     pace = "lockstep (as fast as possible)" if args.lockstep else f"real time x{args.speed:g}"
     world = "on a bench (no dynamics)" if on_bench else "simulated dynamics"
-    print(f"fcu-emu {args.command}: PX4 airframe {airframe}, {world}, {pace}, "
-          f"home {config.home[0]:.6f},{config.home[1]:.6f},{config.home[2]:g}", flush=True)
+    _say(f"fcu-emu {args.command}: PX4 airframe {airframe}, {world}, {pace}, "
+         f"home {config.home[0]:.6f},{config.home[1]:.6f},{config.home[2]:g}")
     for link, lc in zip(links, links_cfg, strict=True):
-        print(f"  MAVLink {lc.profile:8s} {link.transport.description}", flush=True)
+        _say(f"  MAVLink {lc.profile:8s} {link.transport.description}")
     for out in outputs:
         armable = "may arm" if getattr(out, "allow_arm", False) else "stays disarmed (no arm=1)"
-        print(f"  output  {out.name} ({armable})", flush=True)
+        _say(f"  output  {out.name} ({armable})")
     for url, rx in zip(args.rc, rc_inputs, strict=True):
-        print(f"  RC      {rx.module_name} {url}", flush=True)
+        _say(f"  RC      {rx.module_name} {url}")
+    for warning in vehicle.output.unmapped_warnings() if vehicle.output is not None else ():
+        _say(f"  WARNING {warning}")
 
-    def on_sigterm(_signo, _frame):
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, on_sigterm)
-    install_signal_handlers()
     t0 = time.monotonic()
+    status = 0
     try:
         if args.duration is None:
             vehicle.run_forever()
         else:
             vehicle.run_for(args.duration)
-    except KeyboardInterrupt:
-        pass
+    except SignalExit as exc:
+        status = int(exc.code)
+    except KeyboardInterrupt:  # SIGINT whose handler was replaced by a host program
+        status = 128 + signal.SIGINT
     finally:
+        begin_shutdown()
         vehicle.shutdown()
     stats = vehicle.scheduler.stats
     wall = time.monotonic() - t0
     if vehicle.params["EMU_DOC_STRICT"]:
-        print(vehicle.commander.doc_strict_summary(), flush=True)
-    print(f"fcu-emu {args.command}: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.2f} s "
-          f"({stats.ticks} ticks, {stats.overruns} overruns); outputs disarmed", flush=True)
-    return 0
+        _say(vehicle.commander.doc_strict_summary())
+    _say(f"fcu-emu {args.command}: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.2f} s "
+         f"({stats.ticks} ticks, {stats.overruns} overruns); outputs disarmed")
+    return status
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import errno
 import logging
+import socket
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -69,6 +71,17 @@ class Transport(Protocol):
     #   poll_fds() -> tuple[int, ...] — descriptors whose readability means read() has work;
     #     () = call read() on every poll. Without it read() is called every poll.
     #   static_fds: bool — poll_fds() never changes (asked once).
+
+
+def bind_or_explain(sock: socket.socket, host: str, port: int, proto: str) -> None:
+    """``sock.bind((host, port))``; an address already in use raises OSError(EADDRINUSE) whose
+    text names the protocol and port (``udp port 14580 in use``)."""
+    try:
+        sock.bind((host, port))
+    except OSError as exc:
+        if exc.errno == errno.EADDRINUSE:
+            raise OSError(errno.EADDRINUSE, f"{proto} port {port} in use") from None
+        raise
 
 
 def split_host_port(text: str, what: str, default_host: str = "0.0.0.0") -> tuple[str, int]:

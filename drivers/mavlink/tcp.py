@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import socket
 
-from drivers.mavlink.base import TransportStats, log, split_host_port
+from drivers.mavlink.base import TransportStats, bind_or_explain, log, split_host_port
 from drivers.url import DriverURL
 
 _TX_BUFFER_LIMIT = 256 * 1024
@@ -26,7 +26,7 @@ class TcpServerTransport:
         srv = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         try:
             srv.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-            srv.bind((host, port))
+            bind_or_explain(srv, host, port, "tcp")
             srv.listen(1)
             srv.setblocking(False)
         except OSError:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import socket
 
-from drivers.mavlink.base import TransportStats, log, split_host_port
+from drivers.mavlink.base import TransportStats, bind_or_explain, log, split_host_port
 from drivers.url import DriverURL
 
 _MAX_DATAGRAMS_PER_READ = 256
@@ -39,9 +39,10 @@ class UdpTransport:
         self._error_logged = False
         sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
-            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            # No SO_REUSEADDR: with it a second process could bind the same port and steal
+            # half the traffic; a port in use is an error instead.
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, _RCVBUF_BYTES)
-            sock.bind((bind_host, bind_port))
+            bind_or_explain(sock, bind_host, bind_port, "udp")
             sock.setblocking(False)
         except OSError:
             sock.close()

@@ -5,9 +5,9 @@ from drivers.output.base import (
     OutputCommand,
     OutputDriver,
     close_all_outputs,
-    install_signal_handlers,
 )
 from drivers.output.registry import OUTPUT_DRIVERS, open_output
+from drivers.output.signals import SignalExit, install_signal_handlers
 
 __all__ = ["OUTPUT_DRIVERS", "DriverStats", "OutputCommand", "OutputDriver", "close_all_outputs",
-           "install_signal_handlers", "open_output"]
+           "SignalExit", "install_signal_handlers", "open_output"]

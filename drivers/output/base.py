@@ -350,27 +350,3 @@ def watchdog_option(text: str) -> float:
     if not 1.0 <= ms <= 50.0:
         raise ValueError("must be 1..50 ms")
     return ms / 1000.0
-
-
-def install_signal_handlers(signals: Sequence[int] | None = None) -> None:
-    """On SIGTERM/SIGINT: disarm and close every output first, then do what the previous
-    handler did (SIGINT → KeyboardInterrupt, SIGTERM → exit status 143 by default).
-    Call from the main thread (Python's rule for signal handlers)."""
-    import signal
-    import sys
-
-    for sig in signals if signals is not None else (signal.SIGTERM, signal.SIGINT):
-        previous = signal.getsignal(sig)
-
-        def handler(signum, frame, previous=previous):
-            close_all_outputs()
-            if callable(previous):
-                previous(signum, frame)
-            elif previous == signal.SIG_IGN:
-                return
-            elif signum == signal.SIGINT:
-                raise KeyboardInterrupt
-            else:
-                sys.exit(128 + signum)
-
-        signal.signal(sig, handler)

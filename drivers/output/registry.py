@@ -17,7 +17,7 @@ values on the wire), ``watchdog_ms=1..50`` (stall timeout, default 50).
 from __future__ import annotations
 
 from drivers.output.base import OutputDriver
-from drivers.url import DriverURL, load_driver_class
+from drivers.url import DriverError, DriverURL, load_driver_class
 
 _DRONECAN = "drivers.can.dronecan_output:DroneCanOutput"
 
@@ -55,3 +55,14 @@ def open_output(url: str, params=None, **inject) -> OutputDriver:
     parsed = DriverURL.parse(url)
     cls = load_driver_class("output", OUTPUT_DRIVERS, parsed.scheme)
     return cls.from_url(parsed, params=params, **inject)
+
+
+def is_real_output_url(url: str) -> bool:
+    """True if ``url`` names a driver that puts values on hardware (or a bus a device may be
+    on); False for ``virtual://``/``sim://`` and for URLs that do not name a driver at all (their
+    error comes from :func:`open_output`)."""
+    try:
+        parsed = DriverURL.parse(url)
+        return bool(load_driver_class("output", OUTPUT_DRIVERS, parsed.scheme).real)
+    except DriverError:
+        return False

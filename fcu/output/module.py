@@ -41,6 +41,13 @@ from fcu.output.command import OutputCommand
 from fcu.output.mixer import ArmState, ChannelConfig, OutputMixer
 
 GROUP_ORDER = ("PWM_MAIN", "UAVCAN_EC", "UAVCAN_SV")
+
+RIG_FILE_FOR_GROUP = {
+    "PWM_MAIN": "config/rigs/pi_sysfs_pwm_2esc.params",
+    "UAVCAN_EC": "config/rigs/dronecan_4esc.params",
+    "UAVCAN_SV": "config/rigs/dronecan_4esc.params",
+}
+"""A rig file in this repository that maps output functions for a group."""
 ESC_STATUS_PERIOD_US = 100_000
 CMD_DO_SET_ACTUATOR = 187
 NUM_ACTUATOR_SETS = 6
@@ -80,6 +87,7 @@ class OutputModule:
         self.actuator_set: tuple[float, ...] = (_NAN,) * NUM_ACTUATOR_SETS
         """Offboard Actuator Set 1..6 values (MAV_CMD_DO_SET_ACTUATOR), NaN = not set."""
         self._was_armed = False
+        self._start_reported = False
         used = {g for d in self.drivers for g in d.groups}
         self.groups: tuple[str, ...] = tuple(g for g in GROUP_ORDER if g in used)
         self._normalized = any(getattr(d, "wants_normalized", False) for d in self.drivers)
@@ -108,6 +116,20 @@ class OutputModule:
         active = tuple(g for g in self.groups if self.mixers[g].config.highest_enabled() >= 0)
         self._published_groups = active or self.groups[:1]
 
+    def unmapped_warnings(self) -> list[str]:
+        """One text per driver none of whose groups has an output function mapped: such a
+        driver only ever sends disarmed values (PX4 drives no channel without a function)."""
+        out = []
+        for d in self.drivers:
+            if not getattr(d, "real", False):
+                continue
+            if any(self.mixers[g].config.highest_enabled() >= 0 for g in d.groups if g in self.mixers):
+                continue
+            names = " / ".join(f"{g}_FUNCn" for g in d.groups)
+            out.append(f"{d.name}: no output function mapped ({names} all 0), it sends disarmed values "
+                       f"only; set them, e.g. --params-file {RIG_FILE_FOR_GROUP[d.groups[0]]}")
+        return out
+
     def _arm_state(self) -> ArmState:
         a = self._armed.get()
         if a is not None:
@@ -135,6 +157,10 @@ class OutputModule:
                 if c.command == CMD_DO_SET_ACTUATOR and _c_index(c.param7) == 0:
                     self.actuator_set = (c.param1, c.param2, c.param3, c.param4, float(c.param5),
                                          float(c.param6))
+        if not self._start_reported:
+            self._start_reported = True
+            for text in self.unmapped_warnings():
+                self.bus.publish(mavlink_log, MavlinkLog(now_us, text, Severity.WARNING))
         if arm.armed != self._was_armed:
             self._was_armed = arm.armed
             if arm.armed:
@@ -190,9 +216,15 @@ class OutputModule:
                 out.append(f"Output {d.name} not enabled for arming (add arm=1)")
             if d.closed:
                 out.append(f"Output {d.name} closed")
-        return out
+        return out + self.unmapped_warnings()
 
     def close(self) -> None:
-        """Disarm and close every driver."""
+        """Disarm and close every driver; one that fails does not keep the others open."""
+        errors = []
         for d in self.drivers:
-            d.close()
+            try:
+                d.close()
+            except Exception as exc:  # noqa: BLE001 - the next driver must still be closed
+                errors.append(exc)
+        if errors:
+            raise errors[0]

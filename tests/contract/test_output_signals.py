@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from tests.contract.fakes import make_sysfs_pwm
+from tests.processes import popen
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -38,7 +39,7 @@ SCRIPT = textwrap.dedent("""
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_signal_disarms_outputs(tmp_path, sig):
     chip = make_sysfs_pwm(tmp_path / "sys", precreate=2)
-    proc = subprocess.Popen([sys.executable, "-c", SCRIPT, str(tmp_path / "sys")], cwd=ROOT,
+    proc = popen([sys.executable, "-c", SCRIPT, str(tmp_path / "sys")], cwd=ROOT,
                             env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:

@@ -12,12 +12,14 @@ from pathlib import Path
 
 import pytest
 
+from tests.processes import popen
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def start_sim(*extra: str) -> subprocess.Popen:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    return subprocess.Popen(
+    return popen(
         [sys.executable, "-m", "hil", "sim", *extra],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
@@ -44,4 +46,4 @@ def sim_process() -> Iterator[subprocess.Popen]:
     yield proc
     out = stop_sim(proc)
     print("---- fcu-emu sim output ----\n" + out)
-    assert proc.returncode == 0, f"fcu-emu sim exit code {proc.returncode}"
+    assert proc.returncode == 128 + signal.SIGINT, f"fcu-emu sim exit code {proc.returncode}"

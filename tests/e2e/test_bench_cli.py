@@ -24,6 +24,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink2
 
 from tests.contract.fakes import make_sysfs_pwm
+from tests.processes import popen
 
 pytestmark = pytest.mark.e2e
 
@@ -93,7 +94,7 @@ def start_bench(root: Path, gcs: Gcs, arm: bool, url: str | None = None,
     if url is None:
         url = f"pwm+sysfs://pwmchip0?channels=0,1,2,3&root={root}" + ("&arm=1" if arm else "")
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen(
+    proc = popen(
         [sys.executable, "-m", "hil", "bench", "--no-sitl-links",
          "--mavlink", f"udp://127.0.0.1:{port}?remote=127.0.0.1:{gcs.port}", "--output", url, *extra],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -139,7 +140,7 @@ def test_bench_motor_test_then_signal_leaves_outputs_disarmed(tmp_path, sig):
             proc.kill()
             proc.wait()
         gcs.close()
-    assert proc.returncode == 0, out
+    assert proc.returncode == 128 + sig, out
     assert "outputs disarmed" in out
     assert [duty_ns(tmp_path, c) for c in range(4)] == [DISARMED_NS] * 4
 
@@ -161,7 +162,7 @@ def test_bench_output_without_arm_option_stays_disarmed(tmp_path):
             proc.kill()
             proc.wait()
         gcs.close()
-    assert proc.returncode == 0
+    assert proc.returncode == 128 + signal.SIGTERM
 
 
 @pytest.fixture
@@ -212,7 +213,7 @@ def test_dronecan_bench_rig_motor_test_and_esc_telemetry(tmp_path, pty_pair):
         assert sor and sor[-1].servo3_raw == want[2]
         proc.send_signal(signal.SIGTERM)
         out, _ = proc.communicate(timeout=15)
-        assert proc.returncode == 0 and "outputs disarmed" in out
+        assert proc.returncode == 128 + signal.SIGTERM and "outputs disarmed" in out
     finally:
         if proc is not None and proc.poll() is None:
             proc.kill()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -17,6 +18,7 @@ from fcu.msg.topics import (
     actuator_outputs,
     actuator_servos,
     esc_status,
+    mavlink_log,
     vehicle_status,
 )
 from fcu.output import OutputModule
@@ -24,6 +26,7 @@ from fcu.output.params import PARAMS
 from fcu.params.store import Parameters
 
 NAN = float("nan")
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def motors(t, *u, rev=0):
@@ -105,11 +108,35 @@ def test_prearm_check_reports_real_outputs_without_arm(tmp_path):
     from tests.contract.fakes import FakeSMBus
 
     p = Parameters(PARAMS)
+    p.set("PWM_MAIN_FUNC1", 101)
     d = open_output("pca9685+i2c://1/0x40", params=p, smbus=FakeSMBus())
     mod = OutputModule(Bus(), p, [d, open_output("sim://")])
     assert mod.prearm_check() == ["Output pca9685+i2c://1/0x40 not enabled for arming (add arm=1)"]
     mod.close()
     assert "closed" in mod.prearm_check()[-1]
+
+
+def test_real_output_without_functions_is_reported(tmp_path):
+    """A real output with no function mapped sends disarmed values only: said at start (as a
+    STATUSTEXT-bound mavlink_log) and at arming, naming the parameters and a rig file."""
+    from tests.contract.fakes import FakeSMBus
+
+    p = Parameters(PARAMS)
+    bus = Bus()
+    d = open_output("pca9685+i2c://1/0x40?arm=1", params=p, smbus=FakeSMBus())
+    mod = OutputModule(bus, p, [d, open_output("virtual://twin")])
+    (text,) = mod.unmapped_warnings()
+    assert "pca9685+i2c://1/0x40?arm=1: no output function mapped (PWM_MAIN_FUNCn all 0)" in text
+    assert "--params-file config/rigs/pi_sysfs_pwm_2esc.params" in text
+    assert (ROOT / "config/rigs/pi_sysfs_pwm_2esc.params").exists()
+    logs = bus.subscribe(mavlink_log)
+    tick(bus, mod, 0, motors(0, 0.5))
+    assert logs.update().text == text
+    assert mod.prearm_check() == [text]
+    p.set("PWM_MAIN_FUNC1", 101)
+    tick(bus, mod, 2500, motors(0, 0.5))
+    assert mod.unmapped_warnings() == [] and mod.prearm_check() == []
+    mod.close()
 
 
 class _EscSource:

@@ -2,22 +2,11 @@
 
 from __future__ import annotations
 
-import signal
-
 import pytest
 
 from hil.cli import main
 
 BASE = ["--no-sitl-links", "--lockstep", "--duration", "0.2"]
-
-
-@pytest.fixture(autouse=True)
-def _keep_signal_handlers():
-    """``run_sim`` installs SIGTERM/SIGINT handlers; put pytest's back afterwards."""
-    saved = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGINT)}
-    yield
-    for sig, handler in saved.items():
-        signal.signal(sig, handler)
 
 
 @pytest.mark.parametrize("url,expect", [
