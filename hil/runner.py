@@ -20,6 +20,7 @@ telemetry sent at its end shows that tick's state.
 
 from __future__ import annotations
 
+import logging
 import random
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -44,6 +45,8 @@ from hil.dynamics.base import VehicleModel
 from hil.dynamics.multicopter import multicopter_from_params
 from hil.params import hil_definitions
 from hil.startup import SimulatedWorld, StartContext, UnsupportedVehicleType, World, autopilot_apps
+
+log = logging.getLogger("hil.runner")
 
 PX4_SITL_HOME = (47.397742, 8.545594, 488.0)
 """PX4 SITL's default home: lat deg, lon deg, alt m AMSL."""
@@ -221,18 +224,27 @@ class SimulatedVehicle:
         self.scheduler.stop()
 
     def shutdown(self) -> None:
-        """Leave every output disarmed and close outputs and links (idempotent)."""
-        self.bus.publish(actuator_motors, ActuatorMotors(timestamp_us=self.now_us))
+        """Leave every output disarmed and close outputs, logs, parameter file, receivers, the
+        world and links (idempotent). Every step runs even if an earlier one raises; the first
+        error is raised at the end (after the rest is closed)."""
+        steps = [lambda: self.bus.publish(actuator_motors, ActuatorMotors(timestamp_us=self.now_us))]
         if self.output is not None:
-            self.output.close()
+            steps.append(self.output.close)
         if self.esc_log is not None:
-            self.esc_log.close()
+            steps.append(self.esc_log.close)
         if self.param_autosave is not None:
-            self.param_autosave.close()
-        for rc in self.rc_inputs:
-            rc.receiver.close()
-        self.world.close()
-        self.mavlink.close()
+            steps.append(self.param_autosave.close)
+        steps.extend(rc.receiver.close for rc in self.rc_inputs)
+        steps += [self.world.close, self.mavlink.close]
+        first: BaseException | None = None
+        for step in steps:
+            try:
+                step()
+            except Exception as exc:  # noqa: BLE001 - the remaining steps must still run
+                log.exception("shutdown step failed")
+                first = first or exc
+        if first is not None:
+            raise first
 
     def close(self) -> None:
         self.shutdown()
