@@ -111,5 +111,12 @@ class MavlinkEndpoint:
         return [self.receiver, self.streamer]
 
     def close(self) -> None:
+        """Close every link; one that fails does not keep the others open."""
+        first: BaseException | None = None
         for link in self.links:
-            link.close()
+            try:
+                link.close()
+            except Exception as exc:  # noqa: BLE001
+                first = first or exc
+        if first is not None:
+            raise first
