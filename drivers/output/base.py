@@ -34,7 +34,7 @@ import math
 import threading
 import time
 import weakref
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -131,7 +131,8 @@ class OutputDriver:
         self.stalled = True
         self.closed = False
         self._lock = threading.RLock()  # re-entrant: a signal handler may close() mid-write
-        self._last_update_s = time.monotonic()
+        self._clock: Callable[[], float] = time.monotonic
+        self._last_update_s = self._clock()
         self._wake = threading.Event()
         self._thread: threading.Thread | None = None
         self._last_cmd_us = 0
@@ -174,6 +175,15 @@ class OutputDriver:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
+    def use_clock(self, clock: Callable[[], float]) -> None:
+        """Measure stalls on ``clock`` (seconds, monotonic) instead of the wall clock: for
+        tests on simulated time, where a slow moment of the machine is not a stall. The
+        watchdog thread still polls in wall time; it trips once ``clock`` has advanced by
+        ``watchdog_s`` without a write."""
+        with self._lock:
+            self._clock = clock
+            self._last_update_s = clock()
+
     # ---- configuration ---------------------------------------------------------------------
 
     def configure(self, group: str, config: ChannelConfig) -> None:
@@ -213,7 +223,7 @@ class OutputDriver:
         with self._lock:
             if self.closed:
                 return
-            self._last_update_s = time.monotonic()
+            self._last_update_s = self._clock()
             self.stalled = False
             self._last_cmd_us = cmd.timestamp_us
             try:
@@ -286,7 +296,7 @@ class OutputDriver:
             with self._lock:
                 if self.closed:
                     return
-                now = time.monotonic()
+                now = self._clock()
                 if not self.stalled and now - self._last_update_s >= timeout:
                     self._watchdog_write()
                     self.stalled = True

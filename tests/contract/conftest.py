@@ -179,11 +179,14 @@ MAKERS = {
 
 @pytest.fixture(params=list(MAKERS))
 def make_rig(request, tmp_path):
-    """``make_rig(opts)`` → a started Rig for the parametrised driver kind."""
+    """``make_rig(opts)`` → a started Rig for the parametrised driver kind. Its watchdog measures
+    stalls on the rig's simulated time (``rig.now_us``), so a slow moment of the machine between
+    two ticks is not a stall; tests/slow checks the wall-clock watchdog."""
     made: list[Rig] = []
 
     def make(opts: str = "arm=1") -> Rig:
         rig = MAKERS[request.param](tmp_path, opts)
+        rig.driver.use_clock(lambda: rig.now_us * 1e-6)
         made.append(rig)
         return rig
 

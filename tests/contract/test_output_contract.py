@@ -7,6 +7,8 @@ import time
 
 import pytest
 
+from tests.contract.conftest import TICK_US
+
 NAN = float("nan")
 ARM_TICKS = 240  # 0.6 s: INIT (50 ms) + the 500 ms PWM ramp
 
@@ -69,6 +71,11 @@ def test_stall_drives_disarmed_within_50ms(make_rig):
     rig.tick((0.7,) * 4, n=ARM_TICKS)
     _close(rig, rig.read(), (rig.expect(0.7),) * 4)
     trips = rig.driver.stats.watchdog_trips
+    last_write_us = rig.now_us - TICK_US  # tick() steps the time after each update
+    rig.now_us = last_write_us + 49_000  # not yet a stall: the watchdog must stay quiet
+    time.sleep(0.05)
+    assert rig.driver.stats.watchdog_trips == trips and not rig.driver.stalled
+    rig.now_us = last_write_us + 51_000  # 51 ms of simulated time without a command
     deadline = time.monotonic() + 3.0  # generous: the assertion is on what happens, not how fast
     while time.monotonic() < deadline and rig.driver.stats.watchdog_trips == trips:
         time.sleep(0.01)
