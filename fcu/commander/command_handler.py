@@ -24,6 +24,7 @@ CMD_NAV_RETURN_TO_LAUNCH = 20
 CMD_NAV_LAND = 21
 CMD_NAV_TAKEOFF = 22
 CMD_NAV_PRECLAND = 23
+CMD_DO_ORBIT = 34
 CMD_DO_SET_MODE = 176
 CMD_DO_SET_HOME = 179
 CMD_DO_FLIGHTTERMINATION = 185
@@ -266,7 +267,13 @@ class CommandHandler:
         return self._mode_change(now_us, NavState.AUTO_LOITER)
 
     def _change_altitude(self, now_us: int, cmd: VehicleCommand) -> VehicleCmdResult:
+        """Hold; the navigator part (the new altitude) is flight_mode_manager's."""
         return self._mode_change(now_us, NavState.AUTO_LOITER)
+
+    def _orbit(self, now_us: int, cmd: VehicleCommand) -> VehicleCmdResult:
+        """PX4 switches to the Orbit mode and lets its flight task take the parameters; that task
+        is not built here, so the switch is refused as a mode that cannot run."""
+        return self._mode_change(now_us, NavState.ORBIT)
 
     def _termination(self, now_us: int, cmd: VehicleCommand) -> VehicleCmdResult:
         if not cmd.param1 > 0.5 or not self._t.armed:
@@ -315,6 +322,7 @@ _HANDLERS = {
     CMD_NAV_RETURN_TO_LAUNCH: CommandHandler._rtl,
     CMD_DO_REPOSITION: CommandHandler._reposition,
     CMD_DO_CHANGE_ALTITUDE: CommandHandler._change_altitude,
+    CMD_DO_ORBIT: CommandHandler._orbit,
     CMD_DO_FLIGHTTERMINATION: CommandHandler._termination,
     CMD_DO_SET_HOME: CommandHandler._set_home,
     CMD_MISSION_START: CommandHandler._mission_start,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from fcu.commander.mode_requirements import mode_prevents_arming
+from fcu.commander.mode_requirements import NOT_BUILT, mode_prevents_arming
 from fcu.msg.status import NavState
 
 INITIAL_MODE = NavState.AUTO_LOITER
@@ -51,8 +51,11 @@ class UserModeIntention:
 
         Disarmed, every change is allowed; armed only if the mode can run (or, with
         ``allow_fallback`` and COM_POSCTL_NAVL = 0, POSCTL when ALTCTL can run). Never out of
-        TERMINATION.
+        TERMINATION, never into a mode this emulator does not have
+        (:data:`fcu.commander.mode_requirements.NOT_BUILT`).
         """
+        if nav_state in NOT_BUILT:
+            return False
         self.ever_had_mode_change = True
         allow = True
         if not (force or not armed):

@@ -607,10 +607,11 @@ class StreamEncoder:
     # --- on request only ------------------------------------------------------------------
 
     def autopilot_version(self, sysid: int) -> bytes:
-        """AUTOPILOT_VERSION as PX4 v1.15.0 (release) with PX4's capability set."""
+        """AUTOPILOT_VERSION as PX4 v1.15.0 (release) with PX4's capability set, less FTP: no
+        MAVLink FTP server answers here, and QGC/MAVSDK would wait on one that is advertised."""
         caps = (M.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | M.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
                 | M.MAV_PROTOCOL_CAPABILITY_MISSION_INT | M.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
-                | M.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE | M.MAV_PROTOCOL_CAPABILITY_FTP
+                | M.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
                 | M.MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET
                 | M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
                 | M.MAV_PROTOCOL_CAPABILITY_FLIGHT_TERMINATION | M.MAV_PROTOCOL_CAPABILITY_MAVLINK2

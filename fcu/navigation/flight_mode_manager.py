@@ -8,9 +8,10 @@ publishes its ``trajectory_setpoint`` (PX4 ``flight_mode_manager`` + the navigat
   mc_att_control / mc_rate_control do that; here the controllers only follow setpoints).
 * AUTO_TAKEOFF reports completion on ``mission_result`` (finished = True); the commander then
   switches to Hold, as PX4's navigator → commander path, and Hold keeps the takeoff point.
-* The navigator part of NAV_TAKEOFF (param7 altitude, m AMSL) and DO_REPOSITION (param5/6/7 lat,
-  lon deg and alt m AMSL, NaN = keep) is read from ``vehicle_command`` here; the commander
-  answers those commands.
+* The navigator part of NAV_TAKEOFF (param7 altitude, m AMSL), DO_REPOSITION (param5/6/7 lat,
+  lon deg and alt m AMSL, NaN = keep) and DO_CHANGE_ALTITUDE (param1 alt m AMSL, NaN = keep:
+  hold where the vehicle is at the new altitude; as PX4's navigator, only while armed) is read
+  from ``vehicle_command`` here; the commander answers those commands (and switches to Hold).
 
 Reads vehicle_status, vehicle_local_position, home_position, vehicle_land_detected,
 manual_control_setpoint, vehicle_command. Publishes trajectory_setpoint,
@@ -47,6 +48,7 @@ from fcu.navigation.tasks.base import MPC_DEFAULTS
 from fcu.params import Parameters, UnknownParameter
 
 CMD_NAV_TAKEOFF = 22
+CMD_DO_CHANGE_ALTITUDE = 186
 CMD_DO_REPOSITION = 192
 
 
@@ -102,6 +104,13 @@ class FlightModeManager:
                 z = -(c.param7 - lpos.ref_alt) if math.isfinite(c.param7) and lpos.z_global else math.nan
                 yaw = math.radians(c.param4) if math.isfinite(c.param4) else math.nan
                 self._pending_reposition = (x, y, z, yaw)
+            elif c.command == CMD_DO_CHANGE_ALTITUDE and lpos is not None and self._armed():
+                z = -(c.param1 - lpos.ref_alt) if math.isfinite(c.param1) and lpos.z_global else lpos.z
+                self._pending_reposition = (lpos.x, lpos.y, z, math.nan)
+
+    def _armed(self) -> bool:
+        status = self._status.get()
+        return status is not None and status.armed
 
     def update(self, now_us: int) -> None:
         status = self._status.get()
