@@ -6,7 +6,7 @@ import importlib
 
 from fcu.params.schema import ParamDef
 
-PARAM_MODULES: tuple[str, ...] = ("hil.dynamics.params", "hil.sensors.battery")
+PARAM_MODULES: tuple[str, ...] = ("hil.dynamics.params", "hil.dynamics.gz_params", "hil.sensors.battery")
 
 
 def hil_definitions() -> list[ParamDef]:
