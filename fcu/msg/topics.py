@@ -120,3 +120,8 @@ sensor_gps = Topic("sensor_gps", SensorGps)
 differential_pressure = Topic("differential_pressure", DifferentialPressure)
 distance_sensor = Topic("distance_sensor", DistanceSensor)
 sensor_optical_flow = Topic("sensor_optical_flow", SensorOpticalFlow)
+
+# Hover-thrust estimator (fcu/control/mc/hover_thrust_estimator.py) → mc_pos_control.
+from fcu.msg.hover_thrust import HoverThrustEstimate  # noqa: E402
+
+hover_thrust_estimate = Topic("hover_thrust_estimate", HoverThrustEstimate)

@@ -15,6 +15,7 @@ PARAM_MODULES: tuple[str, ...] = (
     "fcu.commander.params",
     "fcu.navigation.params",
     "fcu.control.mc.params",
+    "fcu.control.mc.hover_thrust_estimator_params",
     "fcu.allocation.params",
     "fcu.estimator.params",
     "fcu.land_detector.params",

@@ -47,6 +47,7 @@ _POSITION = (
     param_float("MPC_Z_VEL_I_ACC", 2.0, 0.2, 3.0, "", "Integral gain for vertical velocity error"),
     param_float("MPC_Z_VEL_D_ACC", 0.0, 0.0, 2.0, "", "Differential gain for vertical velocity error"),
     param_float("MPC_THR_HOVER", 0.5, 0.1, 0.8, "norm", "Vertical thrust required to hover"),
+    param_bool("MPC_USE_HTE", True, "Hover thrust source selector (1: hover thrust estimator)"),
     param_float("MPC_THR_XY_MARG", 0.3, 0.0, 0.5, "norm", "Horizontal thrust margin"),
     param_float("MPC_THR_MIN", 0.12, 0.05, 0.5, "norm",
                 "Minimum collective thrust in climb rate controlled modes"),

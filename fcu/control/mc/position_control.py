@@ -23,6 +23,7 @@ from fcu.msg.estimate import VehicleLocalPosition
 from fcu.msg.offboard import TrajectorySetpoint, VehicleAttitudeSetpoint, VehicleLocalPositionSetpoint
 from fcu.msg.status import VehicleControlMode, VehicleLandDetected
 from fcu.msg.topics import (
+    hover_thrust_estimate,
     trajectory_setpoint,
     vehicle_attitude_setpoint,
     vehicle_control_mode,
@@ -109,6 +110,15 @@ class PositionControl:
 
     def set_hover_thrust(self, hover_thrust: float) -> None:
         self.hover_thrust = min(max(hover_thrust, 0.05), 0.9)
+
+    def update_hover_thrust(self, hover_thrust_new: float) -> None:
+        """PX4 ``updateHoverThrust``: take a new hover thrust and move the z integrator so the
+        thrust of the current acceleration setpoint stays the same."""
+        previous = self.hover_thrust
+        self.set_hover_thrust(hover_thrust_new)
+        a = self.acc_sp[2]
+        if _isfinite(a):
+            self.vel_int[2] += (a - ONE_G) * previous / self.hover_thrust + ONE_G - a
 
     def reset_integral(self) -> None:
         self.vel_int = [0.0, 0.0, 0.0]
@@ -318,8 +328,11 @@ class MulticopterPositionControl:
     ramp ends at MPC_TKO_SPEED (standing in for the flight task's vehicle_constraints).
     Runs while disarmed too (as PX4), publishing the minimal-thrust setpoint.
 
-    Not emulated: the hover-thrust estimator (MPC_USE_HTE; MPC_THR_HOVER is used), EKF reset
-    deltas, vehicle_constraints from flight tasks, vxy_max/z_deriv of the estimate.
+    Hover thrust: MPC_THR_HOVER at start and whenever not flying; with MPC_USE_HTE each valid
+    ``hover_thrust_estimate`` replaces it (integrator compensated, PX4 ``updateHoverThrust``).
+
+    Not emulated: EKF reset deltas, vehicle_constraints from flight tasks, vxy_max/z_deriv of
+    the estimate.
     """
 
     name = "mc_pos_control"
@@ -337,6 +350,8 @@ class MulticopterPositionControl:
         self._traj_sub = bus.subscribe(trajectory_setpoint)
         self._mode_sub = bus.subscribe(vehicle_control_mode)
         self._land_sub = bus.subscribe(vehicle_land_detected)
+        self._hte_sub = bus.subscribe(hover_thrust_estimate)
+        self._hover_thrust_initialized = False
         self._mode = VehicleControlMode(0)
         self._land = VehicleLandDetected(0)
         self._setpoint = _Setpoint()
@@ -346,6 +361,7 @@ class MulticopterPositionControl:
         self._tilt_limit = 0.0
         self._latched_yaw = NAN
         self._p: dict[str, float] = {}
+        self._p_use_hte = True
         self._tilt_air_rad = self._tilt_lnd_rad = 0.0
         self._thr_min_flying = self._thr_min_ground = 10e-4
         self._vel_dn_max = 0.0
@@ -366,6 +382,7 @@ class MulticopterPositionControl:
         p["MPC_LAND_SPEED"] = min(p["MPC_LAND_SPEED"], p["MPC_Z_VEL_MAX_DN"])
         p["MPC_TKO_SPEED"] = min(p["MPC_TKO_SPEED"], p["MPC_Z_VEL_MAX_UP"])
         self._p = p
+        self._p_use_hte = bool(prm["MPC_USE_HTE"])
         self._tilt_air_rad = math.radians(p["MPC_TILTMAX_AIR"])
         self._thr_min_flying = max(p["MPC_THR_MIN"], 10e-4)
         self._thr_min_ground = max(0.0, 10e-4)
@@ -377,7 +394,9 @@ class MulticopterPositionControl:
                              (p["MPC_XY_VEL_I_ACC"], p["MPC_XY_VEL_I_ACC"], p["MPC_Z_VEL_I_ACC"]),
                              (p["MPC_XY_VEL_D_ACC"], p["MPC_XY_VEL_D_ACC"], p["MPC_Z_VEL_D_ACC"]))
         c.set_horizontal_thrust_margin(p["MPC_THR_XY_MARG"])
-        c.set_hover_thrust(p["MPC_THR_HOVER"])
+        if not prm["MPC_USE_HTE"] or not self._hover_thrust_initialized:
+            c.set_hover_thrust(p["MPC_THR_HOVER"])
+            self._hover_thrust_initialized = True
         c.decouple = bool(p["MPC_ACC_DECOUPLE"])
         for d in self._deriv:
             d.cutoff_hz = p["MPC_VELD_LP"]
@@ -450,6 +469,10 @@ class MulticopterPositionControl:
         land = self._land_sub.update()
         if land is not None:
             self._land = land
+        if self._p_use_hte:
+            hte = self._hte_sub.update()
+            if hte is not None and hte.valid:
+                self.control.update_hover_thrust(hte.hover_thrust)
         traj = self._traj_sub.update()
         if traj is not None:
             self._setpoint = _Setpoint.from_msg(traj)
