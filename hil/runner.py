@@ -36,15 +36,15 @@ from fcu.msg.topics import actuator_motors, vehicle_local_position, vehicle_stat
 from fcu.output import OutputModule
 from fcu.output.esc_log import EscLogModule
 from fcu.params import Parameters
-from fcu.params.airframe import airframe_path, apply_param_file
-from fcu.params.registry import fcu_definitions
+from fcu.params.airframe import airframe_path, airframe_sim_model, apply_param_file
 from fcu.params.storage import ParamAutosave, snapshot_baseline
 from fcu.rc.modules import ManualControlModule, RcUpdateModule
 from fcu.scheduler import Scheduler
 from hil.dynamics.base import VehicleModel
-from hil.dynamics.multicopter import multicopter_from_params
-from hil.params import hil_definitions
 from hil.startup import SimulatedWorld, StartContext, UnsupportedVehicleType, World, autopilot_apps
+from hil.vehicles.entry import VehicleEntry
+from hil.vehicles.params import apply_vehicle_defaults, declare_parameters
+from hil.vehicles.registry import DEFAULT_VEHICLE, find_vehicle
 
 log = logging.getLogger("hil.runner")
 
@@ -67,6 +67,9 @@ class VehicleConfig:
         param_file: the stored parameter file (PX4 BSON, SITL's ``parameters.bson``): loaded
             at start, saved shortly after every change; None = parameters are not kept.
         mission_file: where uploaded missions/fences/rally points are kept; None = memory only.
+        vehicle: the vehicle model's registry name or ``module:Class`` path
+            (:mod:`hil.vehicles.registry`); None = the airframe's ``set PX4_SIM_MODEL``, else
+            ``sihsim_quadx``.
     """
 
     airframe: int = 4001
@@ -76,20 +79,44 @@ class VehicleConfig:
     seed: int = 0
     param_file: Path | None = None
     mission_file: Path | None = None
+    vehicle: str | None = None
+
+
+def vehicle_name(config: VehicleConfig) -> str:
+    """The vehicle model a config runs: ``config.vehicle``, else the airframe file's
+    ``set PX4_SIM_MODEL``, else :data:`hil.vehicles.DEFAULT_VEHICLE`."""
+    if config.vehicle:
+        return config.vehicle
+    return airframe_sim_model(airframe_path(config.airframe)) or DEFAULT_VEHICLE
+
+
+def resolve_vehicle(config: VehicleConfig) -> VehicleEntry:
+    """The registry entry of :func:`vehicle_name` (UnknownVehicle / VehiclePluginError)."""
+    return find_vehicle(vehicle_name(config))
 
 
 def build_parameters(config: VehicleConfig) -> tuple[Parameters, ParamAutosave | None]:
-    """The parameter store as PX4 boots it: declared defaults, the airframe's defaults, the
-    extra ``param set-default`` files, the stored parameter file, then ``config.params``.
+    """The parameter store as PX4 boots it: declared defaults (with the vehicle model's own
+    parameters), the airframe's defaults, the extra ``param set-default`` files, the stored
+    parameter file, then ``config.params``. The model's ``param_defaults`` come before the
+    airframe when the airframe names that model, after it when ``config.vehicle`` overrides it.
 
     Returns the store and, with ``config.param_file``, the autosave module that keeps the file.
-    Raises ParamFileError / ParamStorageError / ValueError on bad files or values.
+    Raises ParamFileError / ParamStorageError / ValueError on bad files or values, UnknownVehicle
+    / VehiclePluginError for the model.
     """
-    params = Parameters([*fcu_definitions(), *hil_definitions()])
+    path = airframe_path(config.airframe)
+    entry = resolve_vehicle(config)
+    params = declare_parameters(entry)
     params.set("SYS_AUTOSTART", config.airframe)
-    apply_param_file(params, airframe_path(config.airframe))
-    for path in config.param_files:
-        apply_param_file(params, path)
+    airframe_names_it = airframe_sim_model(path) == entry.name
+    if airframe_names_it:
+        apply_vehicle_defaults(params, entry)
+    apply_param_file(params, path)
+    if not airframe_names_it:
+        apply_vehicle_defaults(params, entry)
+    for extra in config.param_files:
+        apply_param_file(params, extra)
     autosave = None
     if config.param_file is not None:
         autosave = ParamAutosave(params, config.param_file, baseline=snapshot_baseline(params))
@@ -116,8 +143,9 @@ class SimulatedVehicle:
         links: open MAVLink links to serve (may be empty).
         outputs: opened actuator output drivers (``drivers.output.open_output``); when given, an
             :class:`fcu.output.OutputModule` drives them right after the allocator.
-        model: the vehicle model for the built-in world; default the multicopter from the
-            airframe's parameters (``hil.dynamics.bench.BenchVehicle`` for a test stand).
+        model: the vehicle model for the built-in world; default: built by the registry entry
+            of :func:`resolve_vehicle` (``config.vehicle``, the airframe's PX4_SIM_MODEL or
+            ``sihsim_quadx``) from the parameters.
         extra_modules: more modules, run after the world's act modules and before mavlink_tx.
         params: what ``build_parameters(config)`` returned, if already built; default: build.
         esc_log: write a 10 Hz CSV of motor commands, simulated rotor outputs and ESC feedback.
@@ -126,7 +154,8 @@ class SimulatedVehicle:
             MAVLink joystick needs manual_control even without a receiver).
         world: a factory ``world(ctx) -> hil.startup.World`` replacing the built-in world
             (e.g. an external-simulator bridge); ``model`` must then be None.
-        vehicle_name: the vehicle's registry name, for the banner and error messages.
+        vehicle_name: the vehicle's name for the banner and error messages; default the
+            resolved entry's name (or the model's class name for a given model).
 
     Raises:
         hil.startup.UnsupportedVehicleType: the world's vehicle type has no autopilot apps.
@@ -142,6 +171,8 @@ class SimulatedVehicle:
                  vehicle_name: str = "") -> None:
         self.config = config or VehicleConfig()
         self.clock = clock
+        self.vehicle_entry: VehicleEntry | None = None
+        """The registry entry the model was built from (None for a given model or world)."""
         self.bus = Bus()
         self.params, self.param_autosave = params if params is not None else build_parameters(self.config)
         self.rng = random.Random(self.config.seed)
@@ -155,8 +186,12 @@ class SimulatedVehicle:
             self.world: World = world(ctx)
         else:
             if model is None:
-                model = multicopter_from_params(params)
+                self.vehicle_entry = resolve_vehicle(self.config)
+                vehicle_name = vehicle_name or self.vehicle_entry.name
+                model = self.vehicle_entry.create(params)
+            vehicle_name = vehicle_name or type(model).__name__
             self.world = SimulatedWorld(ctx, model, vehicle_name)
+        self.vehicle_name = vehicle_name
         self.model = self.world.model
         self.dynamics = getattr(self.world, "dynamics", None)
         self.groundtruth = getattr(self.world, "groundtruth", None)

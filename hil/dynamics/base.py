@@ -4,6 +4,18 @@ Frames: the local frame is NED with its origin on the ground at the home positio
 the plane z_ned = 0, z grows downwards); the body frame is FRD (x forward, y right, z down).
 Positive roll is right wing down, positive pitch nose up, positive yaw nose right (clockwise
 seen from above).
+
+Inputs are PX4's two actuator topics as the control allocator publishes them, so a multicopter,
+a fixed-wing, a VTOL or a rover model is written against the same call:
+
+* ``motors`` = ``actuator_motors.control``: one entry per motor in CA_ROTORn / motor order,
+  normalised thrust command in [0, 1] (reversible motors: [-1, 1]); NaN = stopped (disarmed).
+* ``servos`` = ``actuator_servos.control``: one entry per servo in CA_SV_* order, normalised
+  deflection in [-1, 1]; NaN = disarmed (the servo rests at its centre).
+
+PX4 sends 12 motor and 8 servo slots with the unused ones NaN; a model uses the first entries it
+has actuators for and ignores the rest. Any float may arrive (NaN, ±inf, out of range): a model
+clamps to its range and never produces a non-finite state from a finite dt.
 """
 
 from __future__ import annotations
@@ -19,12 +31,19 @@ VEHICLE_TYPES: tuple[str, ...] = ("multicopter", "fixedwing", "rover")
 
 @runtime_checkable
 class VehicleModel(Protocol):
-    """A rigid body driven by normalised actuator commands.
+    """A rigid body driven by PX4's normalised actuator commands; its true state for ground
+    truth and sensor models.
 
     The state attributes are immutable tuples replaced on every ``step``, so readers may keep
     them (e.g. put them straight into messages).
 
     Attributes:
+        vehicle_type: "multicopter" | "fixedwing" | "rover" (see :data:`VEHICLE_TYPES`): the
+            autopilot apps the runner starts for it (PX4's rc.mc_apps / rc.fw_apps /
+            rc.rover_apps).
+        hover_thrust: the normalised motor command (same for every motor) that holds altitude
+            at rest in still air; None for a vehicle that does not hover (fixed wing, rover, a
+            test stand). The contract suite checks it.
         position_ned: m, local NED.
         velocity_ned: m/s, NED.
         accel_ned: m/s², NED kinematic acceleration of the last step (0 while resting on the
@@ -32,9 +51,18 @@ class VehicleModel(Protocol):
         q: attitude, rotation body FRD → NED, Hamilton (w, x, y, z), unit norm.
         rates_frd: rad/s, body angular velocity about FRD x, y, z.
         on_ground: True while the ground carries the vehicle.
-        time_s: simulated time integrated so far, s.
+        time_s: simulated time integrated so far, s (``reset`` does not rewind it).
+
+    Optional (looked up with ``getattr``, not part of the protocol check):
+        ``apply_params(params)``: called by :class:`hil.dynamics.DynamicsModule` when the
+            parameter store changes; rebuild the model's constants, keep the state; raise
+            ValueError to reject the new values (the old constants stay).
+        ``motor_outputs``: per-motor output after the motor dynamics (normalised), for the
+            ESC log.
     """
 
+    vehicle_type: str
+    hover_thrust: float | None
     position_ned: Vec3
     velocity_ned: Vec3
     accel_ned: Vec3
@@ -43,14 +71,25 @@ class VehicleModel(Protocol):
     on_ground: bool
     time_s: float
 
-    def step(self, actuator_commands: Sequence[float], dt_s: float) -> None:
-        """Advance the state by ``dt_s`` seconds (> 0) with the given commands held.
+    def step(self, motors: Sequence[float], dt_s: float, servos: Sequence[float] = ()) -> None:
+        """Advance the state by ``dt_s`` seconds with the given commands held.
 
-        ``actuator_commands[i]`` drives actuator i: a float, NaN = stopped; missing entries are
-        stopped too, extra entries are ignored.
+        Args:
+            motors: ``actuator_motors.control`` (see the module docstring); missing entries
+                are stopped, extra entries are ignored.
+            dt_s: step, s; 0 is a no-op, negative or NaN raises ValueError. The simulator
+                module calls it with at most 2.5 ms (400 Hz), every tick: keep it lean.
+            servos: ``actuator_servos.control``; missing entries are centred.
         """
         ...
 
+    def specific_force_frd(self) -> Vec3:
+        """What an ideal accelerometer at the centre of mass reads, m/s², body FRD:
+        Rᵀ(q)·(accel_ned − g_ned). At rest and level: (0, 0, −g); in free fall: 0."""
+        ...
+
     def reset(self, position_ned: Vec3 = ZERO3, yaw: float = 0.0) -> None:
-        """Put the vehicle at rest at ``position_ned`` (m), level, heading ``yaw`` (rad)."""
+        """Put the vehicle at rest at ``position_ned`` (m; z ≥ 0 = on the ground at z = 0),
+        level, heading ``yaw`` (rad), actuators stopped. A fresh model after the same reset and
+        the same inputs must give the same state."""
         ...

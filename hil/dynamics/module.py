@@ -1,12 +1,12 @@
-"""The simulator module: steps a vehicle model with the autopilot's motor commands."""
+"""The simulator module: steps a vehicle model with the autopilot's actuator commands."""
 
 from __future__ import annotations
 
 from fcu.bus import Bus
-from fcu.msg.topics import actuator_armed, actuator_motors
+from fcu.msg.topics import actuator_armed, actuator_motors, actuator_servos
 from fcu.params import Parameters
 from hil.dynamics.base import VehicleModel
-from hil.dynamics.multicopter import Multicopter, multicopter_config_from_params, multicopter_from_params
+from hil.dynamics.multicopter import multicopter_from_params
 
 MAX_CATCH_UP_US = 1_000_000
 """Longest gap (µs) simulated after a stall; a longer one is cut to this."""
@@ -15,18 +15,19 @@ MAX_CATCH_UP_US = 1_000_000
 class DynamicsModule:
     """Runs the vehicle model in the scheduler (PX4's ``simulator`` / SIH role).
 
-    Each update reads the latest ``actuator_motors`` (entry i drives rotor i; NaN, negative,
-    or no message yet = stopped) and integrates the model over the time since the previous
-    update, in equal sub-steps of at most ``max_step_us``. Like PX4's simulator outputs, the
-    motors are stopped whenever the latest ``actuator_armed`` says not armed, kill or
-    termination (lockdown is ignored, as pwm_out_sim does in HIL); without any actuator_armed
-    message the commands are used as they are. It publishes nothing: ground truth comes from
-    :class:`hil.sensors.groundtruth.GroundTruthModule`.
+    Each update reads the latest ``actuator_motors`` and ``actuator_servos`` (their ``control``
+    tuples go to ``model.step`` as they are; no message yet = empty = stopped / centred) and
+    integrates the model over the time since the previous update, in equal sub-steps of at most
+    ``max_step_us``. Like PX4's simulator outputs, motors and servos are disarmed (empty)
+    whenever the latest ``actuator_armed`` says not armed, kill or termination (lockdown is
+    ignored, as pwm_out_sim does in HIL); without any actuator_armed message the commands are
+    used as they are. It publishes nothing: ground truth and sensors read the model.
 
     Args:
         bus: the topic bus.
-        params: parameter store; when its generation changes and the model is a
-            :class:`Multicopter`, the model's constants are rebuilt from SIH_* / CA_* (state kept).
+        params: parameter store; when its generation changes and the model has
+            ``apply_params(params)``, that is called (a ValueError is kept in ``config_error``
+            and the model keeps its old constants).
         model: the vehicle; default ``multicopter_from_params(params)``.
         max_step_us: longest integration step, µs.
     """
@@ -42,6 +43,7 @@ class DynamicsModule:
         self.model: VehicleModel = model if model is not None else multicopter_from_params(params)
         self.max_step_us = max_step_us
         self._motors = bus.subscribe(actuator_motors)
+        self._servos = bus.subscribe(actuator_servos)
         self._armed = bus.subscribe(actuator_armed)
         self._last_us: int | None = None
         self._param_gen = params.generation
@@ -51,9 +53,10 @@ class DynamicsModule:
     def update(self, now_us: int) -> None:
         if self.params.generation != self._param_gen:
             self._param_gen = self.params.generation
-            if isinstance(self.model, Multicopter):
+            apply = getattr(self.model, "apply_params", None)
+            if apply is not None:
                 try:
-                    self.model.set_config(multicopter_config_from_params(self.params))
+                    apply(self.params)
                     self.config_error = None
                 except ValueError as e:
                     self.config_error = str(e)
@@ -64,16 +67,19 @@ class DynamicsModule:
         dt_us = now_us - last
         if dt_us > MAX_CATCH_UP_US:
             dt_us = MAX_CATCH_UP_US
-        msg = self._motors.peek()
-        commands = msg.control if msg is not None else ()
         arm = self._armed.peek()
         if arm is not None and (not arm.armed or arm.kill or arm.termination):
-            commands = ()
+            motors = servos = ()
+        else:
+            msg = self._motors.peek()
+            motors = msg.control if msg is not None else ()
+            msg = self._servos.peek()
+            servos = msg.control if msg is not None else ()
         step = self.model.step
         if dt_us <= self.max_step_us:
-            step(commands, dt_us * 1e-6)
+            step(motors, dt_us * 1e-6, servos)
             return
         n = -(-dt_us // self.max_step_us)
         dt_s = dt_us * 1e-6 / n
         for _ in range(n):
-            step(commands, dt_s)
+            step(motors, dt_s, servos)

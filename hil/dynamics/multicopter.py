@@ -154,8 +154,12 @@ class Multicopter:
 
     State attributes (tuples, replaced every step) are those of
     :class:`hil.dynamics.base.VehicleModel`, plus ``motor_outputs`` (normalised rotor outputs
-    after the motor lag, one per rotor).
+    after the motor lag, one per rotor). Servos are ignored (a multicopter has none).
+    ``apply_params(params)`` rebuilds the constants from SIH_* / CA_* (see
+    :func:`multicopter_config_from_params`); a subclass with its own parameters overrides it.
     """
+
+    vehicle_type = "multicopter"
 
     def __init__(self, config: MulticopterConfig | None = None) -> None:
         self.position_ned: Vec3 = ZERO3
@@ -177,6 +181,17 @@ class Multicopter:
     @property
     def num_rotors(self) -> int:
         return len(self._coef)
+
+    @property
+    def hover_thrust(self) -> float | None:
+        """Normalised command that holds altitude (:meth:`MulticopterConfig.hover_thrust`);
+        None when the rotors cannot lift the vehicle (> 1)."""
+        h = self._hover
+        return h if h <= 1.0 else None
+
+    def apply_params(self, params: Parameters) -> None:
+        """Rebuild the constants from SIH_* / CA_* (state kept); ValueError if impossible."""
+        self.set_config(multicopter_config_from_params(params))
 
     def set_config(self, config: MulticopterConfig) -> None:
         """Change the physical constants, keeping the state (motor outputs of removed rotors
@@ -217,6 +232,7 @@ class Multicopter:
         self._tau = config.motor_tau_s
         self._alpha_dt = -1.0
         self._alpha = 1.0
+        self._hover = config.hover_thrust()
 
     def set_disturbance(self, force_ned: Vec3 = ZERO3, torque_frd: Vec3 = ZERO3) -> None:
         """Apply an external force (N, NED) and torque (Nm, body FRD) until changed."""
@@ -244,10 +260,10 @@ class Multicopter:
         vals = [min(max(float(v), 0.0), 1.0) if v == v else 0.0 for v in list(outputs)[:n]]
         self._u = vals + [0.0] * (n - len(vals))
 
-    def step(self, actuator_commands: Sequence[float], dt_s: float) -> None:
+    def step(self, motors: Sequence[float], dt_s: float, servos: Sequence[float] = ()) -> None:
         """Advance by ``dt_s`` s (0 = no-op; negative or NaN raises ValueError) with motor i
-        commanded to ``actuator_commands[i]`` (clamped to [0, 1]; NaN, negative or missing =
-        stopped)."""
+        commanded to ``motors[i]`` (clamped to [0, 1]; NaN, negative or missing = stopped);
+        ``servos`` are ignored."""
         if not dt_s > 0.0:
             if dt_s == 0.0:
                 return
@@ -257,17 +273,17 @@ class Multicopter:
             self._alpha = 1.0 - math.exp(-dt_s / self._tau) if self._tau > 0.0 else 1.0
         alpha = self._alpha
         u = self._u
-        ncmd = len(actuator_commands)
+        ncmd = len(motors)
         fx = fy = fz = mx = my = mz = 0.0
         i = 0
         if ncmd >= len(u):
             if self._upright:
-                fz, mx, my, mz = self._rotor_sum(actuator_commands, u, alpha)
+                fz, mx, my, mz = self._rotor_sum(motors, u, alpha)
             else:
-                fx, fy, fz, mx, my, mz = self._rotor_sum(actuator_commands, u, alpha)
+                fx, fy, fz, mx, my, mz = self._rotor_sum(motors, u, alpha)
         elif self._upright:
             for cfz, cmx, cmy, cmz in self._coef_up:
-                c = actuator_commands[i] if i < ncmd else 0.0
+                c = motors[i] if i < ncmd else 0.0
                 if not c > 0.0:
                     c = 0.0
                 elif c > 1.0:
@@ -282,7 +298,7 @@ class Multicopter:
                 i += 1
         else:
             for cfx, cfy, cfz, cmx, cmy, cmz in self._coef:
-                c = actuator_commands[i] if i < ncmd else 0.0
+                c = motors[i] if i < ncmd else 0.0
                 if not c > 0.0:
                     c = 0.0
                 elif c > 1.0:
