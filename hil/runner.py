@@ -10,8 +10,8 @@ and ``--lockstep``. The order within one 400 Hz tick, for a multicopter in the b
 
     mavlink_rx → mavlink_mission → rc_input(s) → rc_update → manual_control →
     [world sense: groundtruth → battery_simulator] → ekf2 → land_detector → commander →
-    flight_mode_manager → mc_pos_control → mc_att_control → mc_rate_control →
-    control_allocator → (output) → [world act: simulator] → (esc_log) → mavlink_tx →
+    flight_mode_manager → mc_hover_thrust_estimator → mc_pos_control → mc_att_control →
+    mc_rate_control → control_allocator → (output) → [world act: simulator] → (esc_log) → mavlink_tx →
     (param_autosave)
 
 so a setpoint received at the start of a tick can reach the motors within the same tick, and

@@ -38,6 +38,7 @@ from fcu.allocation.module import ControlAllocator
 from fcu.bus import Bus
 from fcu.commander.commander import Commander
 from fcu.control.mc.attitude_control import MulticopterAttitudeControl
+from fcu.control.mc.hover_thrust_estimator import MulticopterHoverThrustEstimator
 from fcu.control.mc.position_control import MulticopterPositionControl
 from fcu.control.mc.rate_control import MulticopterRateControl
 from fcu.estimator.module import EstimatorModule
@@ -90,6 +91,7 @@ MC_APPS: tuple[App, ...] = (
     App("land_detector", lambda c: LandDetectorModule(c.bus, c.params)),
     COMMANDER,
     FLIGHT_MODE_MANAGER,
+    App("hover_thrust_estimator", lambda c: MulticopterHoverThrustEstimator(c.bus, c.params)),
     App("position_control", lambda c: MulticopterPositionControl(c.bus, c.params)),
     App("attitude_control", lambda c: MulticopterAttitudeControl(c.bus, c.params)),
     App("rate_control", lambda c: MulticopterRateControl(c.bus, c.params)),

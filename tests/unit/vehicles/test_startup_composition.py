@@ -24,8 +24,8 @@ def test_multicopter_tick_order_is_pxs_data_flow():
     assert names(v) == [
         "mavlink_rx", "mavlink_mission", "rc_update", "manual_control", "groundtruth",
         "battery_simulator", "ekf2", "land_detector", "commander", "flight_mode_manager",
-        "mc_pos_control", "mc_att_control", "mc_rate_control", "control_allocator", "simulator",
-        "mavlink_tx"]
+        "mc_hover_thrust_estimator", "mc_pos_control", "mc_att_control", "mc_rate_control",
+        "control_allocator", "simulator", "mavlink_tx"]
     assert set(v.apps) == {a.attr for a in MC_APPS}
     assert v.position_control is v.apps["position_control"]
     assert v.dynamics.model is v.model and v.groundtruth.model is v.model
