@@ -25,8 +25,8 @@ from fcu.mavlink.link import PROFILES as LINK_PROFILES
 from fcu.params.storage import ParamStorageError, read_param_file
 from hil.cli_params import add_params_subcommand
 from hil.clock import LockstepClock, RealTimeClock
-from hil.dynamics.bench import BenchVehicle
 from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig, build_parameters
+from hil.vehicles import BENCH_VEHICLE, format_vehicle_list, list_vehicles
 
 
 def parse_link(url: str) -> LinkConfig:
@@ -116,6 +116,10 @@ def build_parser() -> argparse.ArgumentParser:
     add_run_options(sim)
     sim.add_argument("--no-sim", action="store_true",
                      help="no flight dynamics: the vehicle stays on the bench (outputs only)")
+    sim.add_argument("--vehicle", default=None, metavar="NAME",
+                     help="vehicle model: a registered name (entry points 'fcu_emu.vehicles') or "
+                     "module.path:Class; default the airframe's PX4_SIM_MODEL, else sihsim_quadx; "
+                     "'list' lists the registered models")
     bench = sub.add_parser("bench", help="drive real outputs on a test stand (no flight dynamics)",
                            description="A PX4 on a bench: the same autopilot and MAVLink links as "
                            "'sim', but the vehicle never moves; use with --output for ESC rigs.")
@@ -143,6 +147,11 @@ def unsafe_output_reason(args: argparse.Namespace) -> str | None:
             "time (use virtual:// or sim:// outputs for faster-than-real-time runs)")
 
 
+def on_bench(args: argparse.Namespace) -> bool:
+    """``fcu-emu bench`` or ``sim --no-sim``: the bench vehicle, no dynamics."""
+    return args.command == "bench" or getattr(args, "no_sim", False)
+
+
 def _say(text: str, file=None) -> None:
     """Print, ignoring a terminal that has gone away (SIGHUP after an SSH session closed)."""
     try:
@@ -158,6 +167,12 @@ def _open_error(what: str, exc: BaseException) -> int:
 
 
 def run_sim(args: argparse.Namespace) -> int:
+    if getattr(args, "vehicle", None) == "list":
+        _say(format_vehicle_list(list_vehicles()))
+        return 0
+    if getattr(args, "vehicle", None) and getattr(args, "no_sim", False):
+        _say("fcu-emu: --no-sim runs the bench vehicle; it cannot be combined with --vehicle", sys.stderr)
+        return 2
     # First of all: from here on every terminating signal disarms whatever output is open.
     reset_shutdown()
     install_signal_handlers()
@@ -184,7 +199,8 @@ def run_sim(args: argparse.Namespace) -> int:
     params.setdefault("MAV_SYS_ID", args.instance + 1)  # PX4 SITL's rcS: instance N is system N + 1
     config = VehicleConfig(airframe=airframe, params=params, param_files=tuple(args.params_file),
                            home=args.home, seed=args.seed, param_file=args.param_file,
-                           mission_file=args.mission_file)
+                           mission_file=args.mission_file,
+                           vehicle=BENCH_VEHICLE if on_bench(args) else getattr(args, "vehicle", None))
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
     outputs: list = []
     rc_inputs: list = []
@@ -195,13 +211,12 @@ def run_sim(args: argparse.Namespace) -> int:
             for item in [*links, *rc_inputs]:
                 item.close()
             return _open_error(f"RC input {url}", exc)
-    on_bench = args.command == "bench" or getattr(args, "no_sim", False)
     try:
         built = build_parameters(config)
         for url in args.output:
             outputs.append(open_output(url, built[0]))
         vehicle = SimulatedVehicle(clock, config, links, outputs=outputs,
-                                   model=BenchVehicle() if on_bench else None, params=built,
+                                   params=built,
                                    esc_log=args.esc_log,
                                    rc_inputs=rc_inputs)
     except (DriverError, OSError, ValueError, KeyError) as exc:  # ParamStorageError is a ValueError
@@ -211,9 +226,9 @@ def run_sim(args: argparse.Namespace) -> int:
         return 2
 
     pace = "lockstep (as fast as possible)" if args.lockstep else f"real time x{args.speed:g}"
-    world = "on a bench (no dynamics)" if on_bench else "simulated dynamics"
-    _say(f"fcu-emu {args.command}: PX4 airframe {airframe}, {world}, {pace}, "
-         f"home {config.home[0]:.6f},{config.home[1]:.6f},{config.home[2]:g}")
+    world = "on a bench (no dynamics)" if on_bench(args) else "simulated dynamics"
+    _say(f"fcu-emu {args.command}: PX4 airframe {airframe}, vehicle {vehicle.vehicle_name}, {world}, "
+         f"{pace}, home {config.home[0]:.6f},{config.home[1]:.6f},{config.home[2]:g}")
     for link, lc in zip(links, links_cfg, strict=True):
         _say(f"  MAVLink {lc.profile:8s} {link.transport.description}")
     for out in outputs:
