@@ -17,7 +17,7 @@ from urllib.parse import parse_qsl, urlsplit
 
 from drivers.output import SignalExit, install_signal_handlers, open_output
 from drivers.output.registry import is_real_output_url
-from drivers.output.signals import begin_shutdown, reset_shutdown
+from drivers.output.signals import begin_shutdown, ignore_late_signals, reset_shutdown
 from drivers.rc.registry import open_rc_input
 from drivers.url import DriverError
 from fcu.mavlink.endpoint import EndpointConfig, LinkConfig
@@ -265,7 +265,9 @@ def run_sim(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.command in ("sim", "bench"):
-        return run_sim(args)
+        status = run_sim(args)
+        ignore_late_signals()  # all is closed: a late Ctrl-C must not change the exit status
+        return status
     if args.command == "params":
         return args.func(args)
     return 2

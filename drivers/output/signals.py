@@ -62,6 +62,14 @@ def reset_shutdown() -> None:
     _state["shutting_down"] = False
 
 
+def ignore_late_signals(signals: Iterable[int] | None = None) -> None:
+    """After the run has closed everything: ignore further terminating signals, so a late
+    Ctrl-C during interpreter shutdown (when Python puts default handlers back) cannot turn the
+    exit status 128 + N into a death by signal. Only for the process's very end."""
+    for sig in TERMINATING_SIGNALS if signals is None else signals:
+        signal.signal(sig, signal.SIG_IGN)
+
+
 def install_signal_handlers(signals: Iterable[int] | None = None,
                             disarm: Callable[[], None] | None = None) -> list[int]:
     """Install the handler above for ``signals`` (default :data:`TERMINATING_SIGNALS`).
