@@ -23,6 +23,8 @@ from drivers.url import DriverError
 from fcu.mavlink.endpoint import EndpointConfig, LinkConfig
 from fcu.mavlink.link import PROFILES as LINK_PROFILES
 from fcu.params.storage import ParamStorageError, read_param_file
+from hil.bridge.cli import add_simulator_option, open_simulator, simulator_conflict
+from hil.bridge.world import simulator_world
 from hil.cli_params import add_params_subcommand
 from hil.clock import LockstepClock, RealTimeClock
 from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig, build_parameters
@@ -120,6 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="vehicle model: a registered name (entry points 'fcu_emu.vehicles') or "
                      "module.path:Class; default the airframe's PX4_SIM_MODEL, else sihsim_quadx; "
                      "'list' lists the registered models")
+    add_simulator_option(sim)
     bench = sub.add_parser("bench", help="drive real outputs on a test stand (no flight dynamics)",
                            description="A PX4 on a bench: the same autopilot and MAVLink links as "
                            "'sim', but the vehicle never moves; use with --output for ESC rigs.")
@@ -202,13 +205,28 @@ def run_sim(args: argparse.Namespace) -> int:
                            mission_file=args.mission_file,
                            vehicle=BENCH_VEHICLE if on_bench(args) else getattr(args, "vehicle", None))
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
+    sim_link = None
+    if getattr(args, "simulator", None):
+        try:
+            conflict = simulator_conflict(args)
+            if conflict is None:
+                sim_link, clock = open_simulator(args)
+        except (DriverError, OSError, ValueError) as exc:
+            for item in links:
+                item.close()
+            return _open_error("simulator", exc)
+        if conflict is not None:
+            for item in links:
+                item.close()
+            _say(f"fcu-emu: {conflict}", sys.stderr)
+            return 2
     outputs: list = []
     rc_inputs: list = []
     for url in args.rc:
         try:
             rc_inputs.append(open_rc_input(url))
         except (DriverError, OSError, ValueError) as exc:
-            for item in [*links, *rc_inputs]:
+            for item in [*links, *rc_inputs, *([sim_link] if sim_link else [])]:
                 item.close()
             return _open_error(f"RC input {url}", exc)
     try:
@@ -218,15 +236,20 @@ def run_sim(args: argparse.Namespace) -> int:
         vehicle = SimulatedVehicle(clock, config, links, outputs=outputs,
                                    params=built,
                                    esc_log=args.esc_log,
-                                   rc_inputs=rc_inputs)
+                                   rc_inputs=rc_inputs,
+                                   world=simulator_world(sim_link) if sim_link else None,
+                                   vehicle_name="external simulator" if sim_link else "")
     except (DriverError, OSError, ValueError, KeyError) as exc:  # ParamStorageError is a ValueError
-        for item in [*links, *outputs, *rc_inputs]:
+        for item in [*links, *outputs, *rc_inputs, *([sim_link] if sim_link else [])]:
             item.close()
         _say(f"fcu-emu: {exc}", sys.stderr)
         return 2
 
     pace = "lockstep (as fast as possible)" if args.lockstep else f"real time x{args.speed:g}"
     world = "on a bench (no dynamics)" if on_bench(args) else "simulated dynamics"
+    if sim_link is not None:
+        pace = "lockstep on the simulator's time" if sim_link.lockstep else f"real time x{args.speed:g}"
+        world = vehicle.world.name
     _say(f"fcu-emu {args.command}: PX4 airframe {airframe}, vehicle {vehicle.vehicle_name}, {world}, "
          f"{pace}, home {config.home[0]:.6f},{config.home[1]:.6f},{config.home[2]:g}")
     for link, lc in zip(links, links_cfg, strict=True):

@@ -11,6 +11,9 @@ Everything the scheduler needs is on the :class:`Clock` protocol: ``now_us()`` a
   loop can compute.
 * :class:`ManualClock` moves only when a test calls ``advance_us``/``set_time_us``; sleeping
   to a future deadline jumps to it, sleeping into the past is a no-op.
+* :class:`SimulatorClock` is an external simulator's lockstep time: each HIL_SENSOR's
+  ``time_usec`` moves it (PX4's ``set_absolute_time`` from ``SimulatorMavlink``); while the
+  simulator is silent it falls back to wall-clock time, so timeouts and failsafes still happen.
 """
 
 from __future__ import annotations
@@ -100,3 +103,84 @@ class ManualClock(LockstepClock):
             raise ValueError("dt_us must be >= 0")
         self.set_time_us(self.now_us() + dt_us)
         return self.now_us()
+
+
+class SimulatorTime(Protocol):
+    """What :class:`SimulatorClock` needs from a simulator link (:class:`hil.bridge.link.SimulatorLink`)."""
+
+    timeout_s: float
+    started: bool
+
+    def next_sensor(self, now_us: int, timeout_s: float) -> int | None:
+        """Block at most ``timeout_s`` (wall) for the next time-setting sample; its time on
+        this clock (>= ``now_us``), or None on timeout."""
+        ...
+
+    def send_replies(self) -> int:
+        """Answer every sample not answered yet (the outputs of the ticks that ran)."""
+        ...
+
+    def mark_lost(self, why: str) -> None:
+        """Record that the simulator stopped sending."""
+        ...
+
+
+class SimulatorClock:
+    """Lockstep time driven by an external simulator (no wall clock while it sends).
+
+    ``sleep_until_us(deadline)``: while the simulator's time is before ``deadline``, answer the
+    samples received so far (``source.send_replies()``: the due ticks have run, so the outputs
+    are final) and wait for the next sample, which sets the time. So each HIL_SENSOR advances
+    time, the ticks due by then run, then its reply goes out, exactly as PX4's lockstep loop.
+
+    If no sample comes within ``source.timeout_s`` (wall), or before the first sample, the clock
+    runs in real time from where the simulator left it (``fallback`` is True): modules keep
+    running, estimates age and the commander's timeouts fire; a sample that arrives (a
+    reconnected simulator) puts the clock back in lockstep at the current time.
+
+    Args:
+        source: the simulator link.
+        wall: the wall clock (``time.monotonic``), injectable for tests.
+    """
+
+    is_lockstep = True
+
+    def __init__(self, source: SimulatorTime, wall=time.monotonic) -> None:
+        self.source = source
+        self._wall = wall
+        self._now = 0
+        self.fallback = True
+        """True while the time follows the wall clock (no simulator yet, or lost)."""
+        self._fb_wall0 = wall()
+        self._fb_us0 = 0
+
+    def now_us(self) -> int:
+        if self.fallback:
+            t = self._fb_us0 + int((self._wall() - self._fb_wall0) * 1e6)
+            if t > self._now:
+                self._now = t
+        return self._now
+
+    def _enter_fallback(self) -> None:
+        self.fallback = True
+        self._fb_wall0 = self._wall()
+        self._fb_us0 = self._now
+
+    def sleep_until_us(self, deadline_us: int) -> None:
+        src = self.source
+        while self.now_us() < deadline_us:
+            src.send_replies()
+            if self.fallback:
+                wait = (deadline_us - self.now_us()) / 1e6
+                t = src.next_sensor(self._now, max(0.0, wait))
+                if t is not None:
+                    self.fallback = False
+                    self._now = max(self._now, t)
+                continue
+            t = src.next_sensor(self._now, src.timeout_s)
+            if t is None:
+                src.mark_lost(f"no HIL_SENSOR for {src.timeout_s:g} s")
+                self._enter_fallback()
+                continue
+            if t > self._now:
+                self._now = t
