@@ -67,6 +67,8 @@ def main() -> None:
     ap.add_argument("--fifo", action="store_true")
     ap.add_argument("--instance", type=int, default=30)
     args = ap.parse_args()
+    if args.seconds <= 1.0:
+        ap.error("--seconds must be more than 1 (the first second is warm-up)")
     if args.fifo:
         try:
             os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(50))

@@ -1,0 +1,168 @@
+"""Every command README.md shows is run, as written, and must not be rejected.
+
+Collected from README.md (so a new command is tested the moment it is documented):
+
+* every ``fcu-emu …`` line of a fenced code block (also after ``.venv/bin/`` or an ``&&`` chain),
+* every inline code span that is a whole ``fcu-emu …`` command,
+* every inline ``--mavlink '…'`` / ``--output '…'`` / ``--rc '…'`` example with a quoted URL
+  (run as ``fcu-emu sim <that option>``),
+* every ``benchmarks/*.py`` line (run with small sizes, see ``BENCH_QUICK``).
+
+Synopsis lines with ``[optional]`` parts or ``[options]`` are not commands and are skipped.
+Devices are replaced by what this machine has, and nothing else is changed: a serial or RC
+device → one end of a pty pair; ``pwm+sysfs`` → a temp dir shaped like /sys/class/pwm
+(``root=``); ``dronecan+socketcan://can0`` → python-can's virtual bus (no SocketCAN in this
+kernel); file arguments of ``fcu-emu params`` → temp files. ``sim``/``bench`` runs get
+``--duration`` and, unless the command sets its own links, a private ``--instance`` so they
+cannot collide with other tests' ports. Hardware that cannot be faked (an I2C bus, a pigpio
+daemon) must fail on the hardware, with the device named — never on the URL or an option.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.contract.fakes import make_sysfs_pwm
+from tests.processes import popen
+
+pytestmark = pytest.mark.e2e
+
+ROOT = Path(__file__).resolve().parents[2]
+README = ROOT / "README.md"
+
+BENCH_QUICK: dict[str, list[str]] = {
+    "bench_lockstep.py": ["--seconds", "0.5", "--runs", "1"],
+    "bench_realtime_loop.py": ["--seconds", "1.5"],
+    "bench_mavlink.py": ["--messages", "500", "--repeats", "1"],
+    "bench_control.py": [],
+    "bench_dynamics.py": ["--steps", "500", "--repeats", "1"],
+    "bench_can.py": ["--seconds", "0.2"],
+    "bench_rc.py": ["--frames", "500", "--repeats", "1"],
+}
+"""Small sizes per benchmark script; a script the README lists must have an entry here."""
+
+HARDWARE_ONLY = {
+    "pca9685+i2c://": "/dev/i2c-",
+    "pigpio://": "pigpio",
+}
+"""URL prefix → what the error must name when the hardware is absent."""
+
+SUBCOMMANDS = ("sim", "bench", "params")
+_FENCE = re.compile(r"```[a-z]*\n(.*?)```", re.S)
+_INLINE = re.compile(r"`([^`\n]+)`")
+_OPTION_EXAMPLE = re.compile(r"^--(mavlink|output|rc) '[^']+'$")
+
+
+def readme_commands(text: str) -> list[list[str]]:
+    """The commands of ``text`` (README markdown) as argv lists (program first)."""
+    found: list[str] = []
+    blocks = _FENCE.findall(text)
+    for block in blocks:
+        for line in block.splitlines():
+            line = line.split(" #", 1)[0].strip()
+            part = line.split("&&")[-1].strip()
+            part = part.removeprefix(".venv/bin/python ").removeprefix(".venv/bin/")
+            if part.startswith("fcu-emu ") or part.startswith("benchmarks/"):
+                found.append(part)
+    outside = _FENCE.sub("", text)
+    for span in _INLINE.findall(outside):
+        span = span.strip()
+        if span.startswith("fcu-emu ") and len(span.split()) > 2:
+            found.append(span)
+        elif _OPTION_EXAMPLE.match(span):
+            found.append(f"fcu-emu sim {span}")
+    out: list[list[str]] = []
+    for cmd in found:
+        if "[" in cmd or re.search(r"\b[A-Z]{3,}\b", cmd.split("#")[0].replace("NAME=VALUE", "")):
+            continue  # a synopsis: placeholders, not a command
+        argv = shlex.split(cmd)
+        if argv[0] == "fcu-emu" and (len(argv) < 2 or argv[1] not in SUBCOMMANDS):
+            continue  # program output quoted in the README (the start banner), not a command
+        if argv not in out:
+            out.append(argv)
+    return out
+
+
+COMMANDS = readme_commands(README.read_text())
+
+
+def test_the_readme_shows_commands_and_the_serial_ones_are_among_them():
+    flat = [" ".join(c) for c in COMMANDS]
+    assert any(c.startswith("fcu-emu sim") for c in flat), flat
+    assert any("serial:///dev/ttyAMA0?baud=921600" in c for c in flat), flat
+    assert any("serial:///dev/ttyUSB0?baud=57600&mode=radio" in c for c in flat), flat
+
+
+class Devices:
+    """Stand-ins for the devices a command names, alive for one test."""
+
+    def __init__(self, tmp: Path) -> None:
+        self.tmp = tmp
+        self._fds: list[int] = []
+        self.sysfs = tmp / "sys"
+        make_sysfs_pwm(self.sysfs, precreate=4)
+        make_sysfs_pwm(self.sysfs, chip="pwmchip2", precreate=4)
+
+    def pty(self) -> str:
+        master, slave = os.openpty()
+        self._fds += [master, slave]
+        return os.ttyname(slave)
+
+    def substitute(self, argv: list[str]) -> list[str]:
+        out = []
+        for arg in argv:
+            arg = re.sub(r"(serial|sbus|crsf)://(/dev/[A-Za-z0-9_/.-]+)",
+                         lambda m: f"{m.group(1)}://{self.pty()}", arg)
+            arg = arg.replace("dronecan+socketcan://", "dronecan+virtual://")
+            if arg.startswith("pwm+sysfs://") and "root=" not in arg:
+                arg += ("&" if "?" in arg else "?") + f"root={self.sysfs}"
+            out.append(arg)
+        return out
+
+    def close(self) -> None:
+        for fd in self._fds:
+            os.close(fd)
+
+
+def prepare(argv: list[str], devices: Devices, index: int) -> list[str]:
+    if argv[0].startswith("benchmarks/"):
+        script = Path(argv[0]).name
+        assert script in BENCH_QUICK, f"add quick arguments for {script} to BENCH_QUICK"
+        return [sys.executable, str(ROOT / argv[0]), *argv[1:], *BENCH_QUICK[script]]
+    args = devices.substitute(argv[1:])
+    if args[0] in ("sim", "bench"):
+        if "--duration" not in args:
+            args += ["--duration", "0.3"]
+        if "--no-sitl-links" not in args and "--instance" not in args:
+            args += ["--instance", str(60 + index)]
+    elif args[0] == "params":
+        files = {"OUT.params": devices.tmp / "out.params", "IN.params": devices.tmp / "in.params"}
+        args = [str(files.get(a, a)) for a in args]
+    return [sys.executable, "-m", "hil", *args]
+
+
+@pytest.mark.parametrize("argv", COMMANDS, ids=[" ".join(c)[:90] for c in COMMANDS])
+def test_readme_command_runs(tmp_path, argv):
+    devices = Devices(tmp_path)
+    try:
+        cmd = prepare(argv, devices, COMMANDS.index(argv))
+        proc = popen(cmd, cwd=ROOT, env=dict(os.environ, PYTHONUNBUFFERED="1"), stdout=subprocess.PIPE,
+                     stderr=subprocess.STDOUT, text=True)
+        out, _ = proc.communicate(timeout=240)
+    finally:
+        devices.close()
+    hardware = next((need for prefix, need in HARDWARE_ONLY.items() if any(prefix in a for a in argv)), None)
+    if hardware is not None and proc.returncode != 0:
+        assert hardware in out, f"{cmd} failed, and not on the missing hardware:\n{out}"
+        for wrong in ("not a driver URL", "unknown option", "usage:"):
+            assert wrong not in out, out
+        return
+    assert proc.returncode == 0, f"{' '.join(cmd)} exited {proc.returncode}:\n{out}"
+    assert "Traceback" not in out, out
