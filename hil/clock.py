@@ -120,8 +120,8 @@ class SimulatorTime(Protocol):
         """Answer every sample not answered yet (the outputs of the ticks that ran)."""
         ...
 
-    def mark_lost(self, why: str) -> None:
-        """Record that the simulator stopped sending."""
+    def mark_lost(self, why: str | None = None) -> None:
+        """Record that the simulator stopped sending (``why`` None: the link knows why)."""
         ...
 
 
@@ -133,10 +133,12 @@ class SimulatorClock:
     are final) and wait for the next sample, which sets the time. So each HIL_SENSOR advances
     time, the ticks due by then run, then its reply goes out, exactly as PX4's lockstep loop.
 
-    If no sample comes within ``source.timeout_s`` (wall), or before the first sample, the clock
-    runs in real time from where the simulator left it (``fallback`` is True): modules keep
-    running, estimates age and the commander's timeouts fire; a sample that arrives (a
-    reconnected simulator) puts the clock back in lockstep at the current time.
+    Time starts at 0 with the first sample (the first tick waits for it, as PX4's startup waits
+    for the first HIL_SENSOR), so a run is reproducible whatever the wall clock does. If no
+    sample comes within ``source.timeout_s`` (wall), at start or later, the clock runs in real
+    time from where the simulator left it (``fallback`` is True): modules keep running,
+    estimates age and the commander's timeouts fire; a sample that arrives (a reconnected
+    simulator) puts the clock back in lockstep at the current time.
 
     Args:
         source: the simulator link.
@@ -149,8 +151,9 @@ class SimulatorClock:
         self.source = source
         self._wall = wall
         self._now = 0
-        self.fallback = True
-        """True while the time follows the wall clock (no simulator yet, or lost)."""
+        self._waiting_first = True
+        self.fallback = False
+        """True while the time follows the wall clock (no simulator in time, or lost)."""
         self._fb_wall0 = wall()
         self._fb_us0 = 0
 
@@ -168,6 +171,13 @@ class SimulatorClock:
 
     def sleep_until_us(self, deadline_us: int) -> None:
         src = self.source
+        if self._waiting_first:
+            self._waiting_first = False
+            t = src.next_sensor(self._now, src.timeout_s)
+            if t is None:
+                self._enter_fallback()
+            else:
+                self._now = max(self._now, t)
         while self.now_us() < deadline_us:
             src.send_replies()
             if self.fallback:
@@ -179,7 +189,7 @@ class SimulatorClock:
                 continue
             t = src.next_sensor(self._now, src.timeout_s)
             if t is None:
-                src.mark_lost(f"no HIL_SENSOR for {src.timeout_s:g} s")
+                src.mark_lost()
                 self._enter_fallback()
                 continue
             if t > self._now:

@@ -129,6 +129,8 @@ class SimulatorLink:
         self._mode = mode_flags(False)
         self.last_sensor_wall = 0.0
         """time.monotonic() of the last HIL_SENSOR (0 = none yet)."""
+        self.wait_failure = ""
+        """Why the last :meth:`next_sensor` returned None."""
 
     # -- receiving ------------------------------------------------------------------------
     def _receive(self) -> bool:
@@ -237,12 +239,17 @@ class SimulatorLink:
         if t is not None:
             return t
         deadline = time.monotonic() + timeout_s
+        was_connected = self.connection.connected
+        self.wait_failure = f"no HIL_SENSOR for {timeout_s:g} s"
         while True:
             if self._receive():
                 t = self._take_one(now_us)
                 if t is not None:
                     return t
                 continue
+            if was_connected and not self.connection.connected:
+                self.wait_failure = "the simulator closed the connection"
+                return None
             left = deadline - time.monotonic()
             if left <= 0:
                 return None
@@ -265,8 +272,10 @@ class SimulatorLink:
         self.inbox.clear()
         return out
 
-    def mark_lost(self, why: str) -> None:
-        """Declare the simulator lost (once until the next HIL_SENSOR)."""
+    def mark_lost(self, why: str | None = None) -> None:
+        """Declare the simulator lost (once until the next HIL_SENSOR); ``why`` defaults to
+        the reason the last :meth:`next_sensor` gave up."""
+        why = why or self.wait_failure or "no HIL_SENSOR"
         if not self.lost:
             self.lost = True
             self.stats.losses += 1
