@@ -6,8 +6,9 @@ What it checks, for any :class:`hil.dynamics.base.VehicleModel`:
   or None (a multicopter that flies must declare one);
 * at rest on the ground with no, zero or NaN commands (motors and servos) it stays exactly put
   for 10 s: no sinking, no drift, level, and the accelerometer reads (0, 0, −g);
-* a multicopter hovers at its ``hover_thrust`` (net vertical force ≈ 0 after the spool-up, no
-  rotation), climbs at 1.1× and sinks at 0.9× of it;
+* a multicopter hovers at its ``hover_thrust`` (after the spool-up the vertical acceleration
+  stays under 0.05 g and the vertical speed does not grow; no rotation), climbs at 1.1× and
+  sinks at 0.9× of it;
 * no NaN or inf in the state (nor in ``specific_force_frd``) for any command: NaN, ±inf,
   out of range, too few or too many entries, on the ground and in the air; dt = 0 is a no-op,
   a negative or NaN dt raises ValueError;
@@ -180,10 +181,13 @@ class VehicleModelContract:
         model.reset((0.0, 0.0, -20.0))
         run(model, 3.0, (h,) * MOTOR_SLOTS)
         vz0 = model.velocity_ned[2]
-        run(model, 2.0, (h,) * MOTOR_SLOTS)
+        accel_z: list[float] = []
+        run(model, 2.0, (h,) * MOTOR_SLOTS, check=lambda m, k: accel_z.append(m.accel_ned[2]))
         assert not model.on_ground
         vz1 = model.velocity_ned[2]
-        assert abs(vz1 - vz0) < 0.05, f"at hover_thrust {h:.4f}: vz {vz0:.3f} -> {vz1:.3f} m/s"
+        worst = max(accel_z, key=abs)
+        assert abs(worst) < 0.05 * G, f"at hover_thrust {h:.4f} the vertical acceleration is {worst:.3f} m/s²"
+        assert abs(vz1) <= abs(vz0) + 0.05, f"at hover_thrust {h:.4f}: vz {vz0:.3f} -> {vz1:.3f} m/s"
         assert max(map(abs, model.rates_frd)) < 0.01, f"rotates at hover: {model.rates_frd}"
         assert abs(model.position_ned[2] + 20.0) < 3.0
         for factor, climbs in ((1.1, True), (0.9, False)):

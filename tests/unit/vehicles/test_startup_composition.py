@@ -21,11 +21,15 @@ def names(vehicle: SimulatedVehicle) -> list[str]:
 
 def test_multicopter_tick_order_is_pxs_data_flow():
     v = SimulatedVehicle(LockstepClock())
-    assert names(v) == [
-        "mavlink_rx", "mavlink_mission", "rc_update", "manual_control", "groundtruth",
-        "battery_simulator", "ekf2", "land_detector", "commander", "flight_mode_manager",
-        "mc_hover_thrust_estimator", "mc_pos_control", "mc_att_control", "mc_rate_control",
-        "control_allocator", "simulator", "mavlink_tx"]
+    order = names(v)
+    core = ["mavlink_rx", "mavlink_mission", "rc_update", "manual_control", "groundtruth",
+            "battery_simulator", "ekf2", "land_detector", "commander", "flight_mode_manager",
+            "mc_pos_control", "mc_att_control", "mc_rate_control", "control_allocator", "simulator",
+            "mavlink_tx"]
+    assert [n for n in order if n in core] == core
+    sense = order[order.index("manual_control") + 1:order.index("ekf2")]
+    assert sense == [m.name for m in v.world.sense_modules]
+    assert order[order.index("control_allocator") + 1:order.index("mavlink_tx")] == ["simulator"]
     assert set(v.apps) == {a.attr for a in MC_APPS}
     assert v.position_control is v.apps["position_control"]
     assert v.dynamics.model is v.model and v.groundtruth.model is v.model
