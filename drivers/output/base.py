@@ -136,15 +136,23 @@ class OutputDriver:
         self._wake = threading.Event()
         self._thread: threading.Thread | None = None
         self._last_cmd_us = 0
+        self._guardian = None
 
     # ---- lifecycle -------------------------------------------------------------------------
 
     def start(self) -> None:
         """Open the hardware at its disarmed values and start the watchdog (called by
-        ``from_url``/the registry; call it yourself when constructing directly)."""
+        ``from_url``/the registry; call it yourself when constructing directly). A driver whose
+        hardware holds its last value after the process dies also gets a
+        :class:`drivers.output.guardian.Guardian` (see :meth:`_guardian_plan`)."""
         with self._lock:
             self._open()
             self._put_disarmed(0)
+            plan = self._guardian_plan()
+            if plan:
+                from drivers.output.guardian import Guardian
+
+                self._guardian = Guardian(self.name, plan)
         _OPEN.add(self)
         if self.watchdog_s is not None and self._thread is None:
             self._thread = threading.Thread(target=self._watchdog_loop, name=f"watchdog {self.name}",
@@ -168,6 +176,9 @@ class OutputDriver:
                 self._close()
             finally:
                 _OPEN.discard(self)
+                if self._guardian is not None:
+                    self._guardian.release()
+                    self._guardian = None
 
     def __enter__(self) -> OutputDriver:
         return self
@@ -193,6 +204,8 @@ class OutputDriver:
                 self.configs[group] = config
                 self._disarmed[group] = self._compute_disarmed(group)
                 self._active[group] = config.highest_enabled() >= 0
+                if self._guardian is not None:
+                    self._guardian.update(self._guardian_plan() or [])
 
     def disarmed_values(self, group: str) -> tuple[float, ...]:
         """The wire values this driver writes for ``group`` when disarmed."""
@@ -331,6 +344,12 @@ class OutputDriver:
 
     def _close(self) -> None:
         """Release the hardware (after the final disarmed write)."""
+
+    def _guardian_plan(self) -> list[dict] | None:
+        """How a separate process puts the disarmed values on the hardware if this process dies
+        without closing the driver (steps as :mod:`drivers.output.guardian`); None (default) for
+        hardware that stops by itself when commands stop (DroneCAN ESCs time out)."""
+        return None
 
 
 def parse_bool_option(text: str) -> bool:

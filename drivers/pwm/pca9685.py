@@ -67,6 +67,8 @@ class Pca9685Output(OutputDriver):
         self.prescale = prescale_for(rate_hz, osc_hz)
         self.rate_hz = osc_hz / (4096.0 * (self.prescale + 1))
         self.own_bus = own_bus
+        self.bus_number: int | None = None
+        """/dev/i2c-N of an own bus (for the guardian)."""
         self._counts: list[int | None] = [None] * len(self.channels)
 
     @classmethod
@@ -98,6 +100,7 @@ class Pca9685Output(OutputDriver):
                       watchdog_s=float(opts.get("watchdog_ms", 0.05)), own_bus=own, name=url.raw)
         except ValueError as exc:
             raise BadDriverOption(f"{url.raw}: {exc}") from None
+        drv.bus_number = busnum if own else None
         try:
             drv.start()
         except OSError as exc:
@@ -128,6 +131,19 @@ class Pca9685Output(OutputDriver):
                 data = [0, 0, 0, FULL_OFF_H] if c == 0 else [0, 0, c & 0xFF, c >> 8]
                 self.bus.write_i2c_block_data(self.address, LED0_ON_L + 4 * ch, data)
                 self._counts[i] = c
+
+    def _guardian_plan(self) -> list[dict] | None:
+        """The LED registers of each channel at the disarmed pulse, through /dev/i2c-N (the chip
+        keeps pulsing after the controller dies); None for an injected (test) bus."""
+        if not self.own_bus or self.bus_number is None:
+            return None
+        dis = self.disarmed_values("PWM_MAIN")
+        plan = []
+        for i, ch in enumerate(self.channels):
+            c = self.counts_for(dis[i])
+            data = [0, 0, 0, FULL_OFF_H] if c == 0 else [0, 0, c & 0xFF, c >> 8]
+            plan.append({"i2c": self.bus_number, "addr": self.address, "bytes": [LED0_ON_L + 4 * ch, *data]})
+        return plan
 
     def _close(self) -> None:
         if self.own_bus:

@@ -131,5 +131,12 @@ class SysfsPwmOutput(OutputDriver):
         for i in range(len(self.channels)):
             self._set_duty(i, v[i])
 
+    def _guardian_plan(self) -> list[dict]:
+        """Each channel's duty_cycle at its disarmed pulse: the kernel keeps pulsing whatever was
+        written last, so a controller killed with SIGKILL would leave motors spinning."""
+        dis = self.disarmed_values("PWM_MAIN")
+        return [{"write": self._attr(ch, "duty_cycle"), "text": str(min(round(dis[i] * 1e3), self.period_ns))}
+                for i, ch in enumerate(self.channels)]
+
     def _close(self) -> None:
         """Outputs stay enabled at their disarmed duty (ESCs see a valid disarmed pulse), exported."""
