@@ -70,6 +70,7 @@ def test_the_plugins_own_contract_tests_pass(installed, tmp_path):
 
 
 def test_pyargs_contract_runs_on_every_installed_vehicle(installed, tmp_path):
+    assert ".venv/bin/python -m pytest --pyargs hil.vehicles.contract" in (ROOT / "README.md").read_text()
     done = run([sys.executable, "-m", "pytest", "-v", "-p", "no:cacheprovider", "--pyargs",
                 "hil.vehicles.contract"], installed, tmp_path)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
@@ -77,11 +78,26 @@ def test_pyargs_contract_runs_on_every_installed_vehicle(installed, tmp_path):
         assert f"test_free_fall_gains_no_energy[{name}] PASSED" in done.stdout
 
 
-def test_sim_starts_with_the_plugin(installed, tmp_path):
-    done = run([str(FCU_EMU), "sim", "--vehicle", "hexa_x", "--lockstep", "--duration", "2",
-                "--no-sitl-links"], installed, tmp_path)
-    assert done.returncode == 0, done.stdout + done.stderr
-    assert done.stdout.startswith("fcu-emu sim: PX4 airframe 4001, vehicle hexa_x, simulated dynamics, ")
+def readme_vehicle_commands() -> list[list[str]]:
+    """The ``fcu-emu ...`` lines of the README's "Vehicle models" section, as argv lists."""
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Vehicle models", 1)[1].split("\n## ", 1)[0]
+    lines = [ln.split("#", 1)[0].split() for ln in section.splitlines() if ln.startswith("fcu-emu ")]
+    assert len(lines) >= 3
+    return lines
+
+
+def test_readme_vehicle_commands_run(installed, tmp_path):
+    """Each README command as shown; the ones that would fly forever on the SITL ports get
+    ``--lockstep --duration 1 --no-sitl-links`` so they end (and never clash with other tests)."""
+    for argv in readme_vehicle_commands():
+        bounded = argv if argv[-1] == "list" else [*argv, "--lockstep", "--duration", "1", "--no-sitl-links"]
+        done = run([str(FCU_EMU), *bounded[1:]], installed, tmp_path)
+        assert done.returncode == 0, f"{argv}: {done.stdout}{done.stderr}"
+        if argv[-1] != "list":
+            banner = done.stdout.splitlines()[0]
+            assert banner.startswith("fcu-emu sim: PX4 airframe 4001, ")
+            assert f", vehicle {argv[-1]}, simulated dynamics, lockstep" in banner
 
 
 def test_class_path_form_gives_the_same_vehicle(installed, monkeypatch):
