@@ -17,6 +17,18 @@ from tests.processes import popen
 ROOT = Path(__file__).resolve().parents[2]
 
 
+SITL_PORTS_GROUP = "sitl_ports"
+
+
+def pytest_collection_modifyitems(items) -> None:
+    """Tests on PX4 SITL's fixed ports (the ``sim_process`` fixture, or marked ``sitl_ports``:
+    MAVSDK examples, MAVProxy on 14550) share one xdist group, so ``pytest -n N --dist
+    loadgroup`` runs them one after another on one worker instead of on colliding ports."""
+    for item in items:
+        if "sim_process" in getattr(item, "fixturenames", ()) or item.get_closest_marker(SITL_PORTS_GROUP):
+            item.add_marker(pytest.mark.xdist_group(SITL_PORTS_GROUP))
+
+
 def start_sim(*extra: str) -> subprocess.Popen:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return popen(
