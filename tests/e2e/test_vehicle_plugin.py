@@ -79,17 +79,22 @@ def test_pyargs_contract_runs_on_every_installed_vehicle(installed, tmp_path):
 
 
 def readme_vehicle_commands() -> list[list[str]]:
-    """The ``fcu-emu ...`` lines of the README's "Vehicle models" section, as argv lists."""
+    """The ``[PYTHONPATH=/tmp/hexa] fcu-emu ...`` lines of the README's "Vehicle models"
+    section, as argv lists (the pip line is what the ``installed`` fixture does)."""
     text = (ROOT / "README.md").read_text()
     section = text.split("## Vehicle models", 1)[1].split("\n## ", 1)[0]
-    lines = [ln.split("#", 1)[0].split() for ln in section.splitlines() if ln.startswith("fcu-emu ")]
-    assert len(lines) >= 3
+    pip = "pip install --no-deps --no-build-isolation --target /tmp/hexa examples/hexacopter_vehicle"
+    assert pip in section
+    lines = [ln.split("#", 1)[0].removeprefix("PYTHONPATH=/tmp/hexa ").split() for ln in section.splitlines()
+             if ln.startswith(("fcu-emu ", "PYTHONPATH=/tmp/hexa fcu-emu "))]
+    assert len(lines) >= 4
     return lines
 
 
 def test_readme_vehicle_commands_run(installed, tmp_path):
-    """Each README command as shown; the ones that would fly forever on the SITL ports get
-    ``--lockstep --duration 1 --no-sitl-links`` so they end (and never clash with other tests)."""
+    """Each README command as shown (/tmp/hexa is the fixture's install directory); the ones
+    that would fly forever on the SITL ports get ``--lockstep --duration 1 --no-sitl-links`` so
+    they end (and never clash with other tests)."""
     for argv in readme_vehicle_commands():
         bounded = argv if argv[-1] == "list" else [*argv, "--lockstep", "--duration", "1", "--no-sitl-links"]
         done = run([str(FCU_EMU), *bounded[1:]], installed, tmp_path)
