@@ -42,9 +42,9 @@ class DynamicsModule:
         self.params = params
         self.model: VehicleModel = model if model is not None else multicopter_from_params(params)
         self.max_step_us = max_step_us
-        self._motors = bus.subscribe(actuator_motors)
-        self._servos = bus.subscribe(actuator_servos)
-        self._armed = bus.subscribe(actuator_armed)
+        self._motors = bus.channel(actuator_motors)
+        self._servos = bus.channel(actuator_servos)
+        self._armed = bus.channel(actuator_armed)
         self._last_us: int | None = None
         self._param_gen = params.generation
         self.config_error: str | None = None
@@ -67,13 +67,13 @@ class DynamicsModule:
         dt_us = now_us - last
         if dt_us > MAX_CATCH_UP_US:
             dt_us = MAX_CATCH_UP_US
-        arm = self._armed.peek()
+        arm = self._armed.latest
         if arm is not None and (not arm.armed or arm.kill or arm.termination):
             motors = servos = ()
         else:
-            msg = self._motors.peek()
+            msg = self._motors.latest
             motors = msg.control if msg is not None else ()
-            msg = self._servos.peek()
+            msg = self._servos.latest
             servos = msg.control if msg is not None else ()
         step = self.model.step
         if dt_us <= self.max_step_us:
