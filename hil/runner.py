@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import random
+import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +32,7 @@ from fcu.bus import Bus
 from fcu.mavlink.endpoint import MavlinkEndpoint
 from fcu.mavlink.link import MavlinkLink
 from fcu.mavlink.mission_protocol import MavlinkMissionProtocol
+from fcu.mavlink.signing import KEY_FILE, timestamp_of_unix
 from fcu.msg import ActuatorMotors, VehicleLocalPosition, VehicleStatus
 from fcu.msg.topics import actuator_motors, vehicle_local_position, vehicle_status
 from fcu.output import OutputModule
@@ -207,7 +209,9 @@ class SimulatedVehicle:
             self.apps[app.attr] = module
             setattr(self, app.attr, module)
 
-        self.mavlink = MavlinkEndpoint(bus, params, list(links))
+        key_file = self.config.param_file.parent / KEY_FILE if self.config.param_file is not None else None
+        self.mavlink = MavlinkEndpoint(bus, params, list(links), signing_key_file=key_file,
+                                       time_us=clock.now_us, start_timestamp=timestamp_of_unix(time.time()))
         self.output = OutputModule(bus, params, list(outputs)) if outputs else None
         rotor_outputs = lambda: getattr(self.model, "motor_outputs", ())  # noqa: E731
         self.esc_log = EscLogModule(bus, esc_log, motor_speeds=rotor_outputs) if esc_log is not None else None

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from urllib.parse import parse_qsl, urlencode
 
 from drivers.mavlink import open_transport
 from fcu.bus import Bus
 from fcu.mavlink.link import MavlinkLink
 from fcu.mavlink.receiver import MavlinkReceiver
+from fcu.mavlink.signing import MavlinkSigning
 from fcu.mavlink.streamer import MavlinkStreamer
 from fcu.mavlink.streams import SITL_GCS_OVERRIDES_HZ
+from fcu.msg.commands import Severity
 from fcu.params import Parameters
 
 SITL_GCS_URL = "udp://0.0.0.0:18570?remote=127.0.0.1:14550"
@@ -96,15 +99,29 @@ class MavlinkEndpoint:
     Args:
         bus, params: as every module.
         links: the links (see :func:`open_link`, :func:`sitl_links`).
+        signing_key_file, time_us, start_timestamp: message signing (:mod:`fcu.mavlink.signing`):
+            the key file (None = kept in memory), the run's clock, the signing time at start.
 
     Add ``endpoint.modules`` to the scheduler (receiver first, so an answer can go out in the
-    same tick). ``close()`` closes every transport.
+    same tick). ``close()`` stores the signing timestamp and closes every transport.
     """
 
-    def __init__(self, bus: Bus, params: Parameters, links: Sequence[MavlinkLink]) -> None:
+    def __init__(self, bus: Bus, params: Parameters, links: Sequence[MavlinkLink],
+                 signing_key_file: Path | None = None, time_us: Callable[[], int] | None = None,
+                 start_timestamp: int = 0) -> None:
         self.links = list(links)
         self.receiver = MavlinkReceiver(bus, params, self.links)
         self.streamer = MavlinkStreamer(bus, params, self.links)
+        self.signing = MavlinkSigning(params, signing_key_file, time_us or (lambda: 0), start_timestamp)
+        self.signing.attach(self.links)
+        self.receiver.signing = self.signing
+        self.receiver.add_handler("SETUP_SIGNING", self._on_setup_signing)
+
+    def _on_setup_signing(self, link: MavlinkLink, msg, now_us: int) -> None:
+        text = self.signing.on_setup_signing(link, msg, self.receiver.sysid)
+        if text is not None:
+            self.receiver._text(now_us, text, Severity.INFO if "accepted" in text or "disabled" in text
+                                else Severity.WARNING)
 
     @property
     def modules(self) -> list[MavlinkReceiver | MavlinkStreamer]:
@@ -113,6 +130,10 @@ class MavlinkEndpoint:
     def close(self) -> None:
         """Close every link; one that fails does not keep the others open."""
         first: BaseException | None = None
+        try:
+            self.signing.close()
+        except Exception as exc:  # noqa: BLE001
+            first = exc
         for link in self.links:
             try:
                 link.close()

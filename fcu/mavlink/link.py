@@ -43,6 +43,8 @@ class LinkStats:
     tx_encode_errors: int = 0
     tx_overruns: int = 0
     """Frames dropped because the serial byte budget (TX buffer) was full."""
+    rx_bad_signature: int = 0
+    """Frames refused by message signing (unsigned where required, bad key, replayed, stale)."""
 
 
 @dataclass(slots=True)
@@ -122,6 +124,9 @@ class MavlinkLink:
         self._tx_credit_us = 0
         self.max_write: int | None = getattr(transport, "max_write", None)
         self._out: list[bytes] = []
+        self.signer = None
+        """A :class:`fcu.mavlink.signing.LinkSigner` while signing is on: every frame queued
+        is signed (:meth:`send_frame`)."""
         rates = dict(PROFILE_RATES_HZ[profile])
         for k, v in (rate_overrides_hz or {}).items():
             if k in STREAMS:
@@ -180,6 +185,8 @@ class MavlinkLink:
     def send_frame(self, frame: bytes) -> int:
         """Queue an already packed frame (packed with ``self.mav``); returns its size, or 0
         if the serial byte budget dropped it."""
+        if self.signer is not None:
+            frame = self.signer.sign(frame)
         n = len(frame)
         if self.line_rate_bps is not None:
             if n > self._tx_credit:

@@ -16,4 +16,7 @@ PARAMS = (
               values=((1, "v1, upgrade to v2 on request"), (2, "Always v2"))),
     param_bool("MAV_FWDEXTSP", True, "Forward external setpoint messages"),
     param_bool("MAV_HASH_CHK_EN", True, "Parameter hash check (_HASH_CHECK in PARAM_REQUEST_LIST)"),
+    param_int("MAV_SIGN_CFG", 0, 0, 2, description="MAVLink protocol signing",
+              values=((0, "Message signing disabled"), (1, "Signing enabled except on USB"),
+                      (2, "Signing always enabled"))),
 )

@@ -135,6 +135,8 @@ class MavlinkReceiver:
         self.forward_setpoints = True
         self.hash_check = True
         self._projection: tuple[float, float, object] | None = None
+        self.signing = None
+        """:class:`fcu.mavlink.signing.MavlinkSigning` when the endpoint signs (set by it)."""
         self._handlers: dict[str, Handler] = {
             "HEARTBEAT": self._on_heartbeat,
             "COMMAND_LONG": self._on_command_long,
@@ -195,6 +197,8 @@ class MavlinkReceiver:
             link.mav.srcComponent = self.compid
         for conv in self._manual:
             conv.system_id = self.sysid
+        if self.signing is not None:
+            self.signing.refresh()
 
     def update(self, now_us: int) -> None:
         """Read every link that has input (one ``poll`` over all descriptors; transports
@@ -279,6 +283,8 @@ class MavlinkReceiver:
             reason = getattr(msg, "reason", "")
             if "CRC" in reason:
                 stats.rx_bad_crc += 1
+            elif reason == "Invalid signature":
+                stats.rx_bad_signature += 1
             elif "unknown" in reason.lower():
                 stats.rx_unknown += 1
             else:

@@ -175,7 +175,7 @@ class MavlinkStreamer:
     def _streams(self, link: MavlinkLink, now_us: int) -> None:
         entries = self._entries
         mav = link.mav
-        direct = link.line_rate_bps is None
+        direct = link.line_rate_bps is None and link.signer is None
         out = link._out
         sent = 0
         next_due = now_us + HEARTBEAT_INTERVAL_US

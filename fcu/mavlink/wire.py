@@ -7,11 +7,17 @@ expanded) and truncates trailing zero bytes as MAVLink 2 requires (at least one 
 :func:`frame` adds the header (seq, sysid, compid taken from, and seq advanced on, a pymavlink
 ``MAVLink`` codec, so both paths share one sequence) and the CRC-16/MCRF4XX with CRC_EXTRA.
 The bytes are identical to pymavlink's ``msg.pack(mav)`` (unsigned MAVLink 2).
+
+Signing (MAVLink 2 message signing): :func:`sign_frame` turns a complete unsigned frame into
+a signed one: incompat flag 0x01 set, CRC recomputed over the new header, then the 13-byte
+signature block (link id, 48-bit timestamp in 10 µs units, the first 6 bytes of
+SHA-256(key ‖ frame ‖ link id ‖ timestamp)).
 """
 
 from __future__ import annotations
 
 import struct
+from hashlib import sha256
 
 from fastcrc.crc16 import mcrf4xx
 from pymavlink.dialects.v20 import common as mavlink2
@@ -23,6 +29,9 @@ _HEADER = struct.Struct("<BBBBBBHB")
 """The header after the STX byte: len, incompat, compat, seq, sysid, compid, msgid (24 bit)."""
 _STX = bytes((STX_V2,))
 _CRC = struct.Struct("<H")
+IFLAG_SIGNED = 0x01
+SIGNATURE_LEN = 13
+"""Signature block: link id (1), timestamp (6, 10 µs units, little-endian), signature (6)."""
 
 
 class MessageSpec:
@@ -98,3 +107,37 @@ voltage f32[4] (V), current f32[4] (A), index u8. 57 bytes."""
 
 EXTRA_SPECS: dict[str, MessageSpec] = {s.name: s for s in (PROTOCOL_VERSION, ESC_INFO, ESC_STATUS)}
 """Messages PX4 sends that pymavlink's common dialect lacks, by name."""
+
+
+_CRC_EXTRA: dict[int, bytes] = {}
+
+
+def crc_extra_of(msg_id: int) -> bytes | None:
+    """The CRC_EXTRA byte of a message id (pymavlink's dialect or :data:`EXTRA_SPECS`), None if
+    unknown."""
+    if not _CRC_EXTRA:
+        for mid, cls in mavlink2.mavlink_map.items():
+            _CRC_EXTRA[mid] = bytes((cls.crc_extra,))
+        for s in EXTRA_SPECS.values():
+            _CRC_EXTRA[s.msg_id] = s._extra
+    return _CRC_EXTRA.get(msg_id)
+
+
+def signature(key: bytes, signed_part: bytes) -> bytes:
+    """The 6 signature bytes of ``signed_part`` (the frame up to and including the timestamp)."""
+    return sha256(key + signed_part).digest()[:6]
+
+
+def sign_frame(frame: bytes, key: bytes, link_id: int, timestamp: int) -> bytes:
+    """The signed version of a complete unsigned MAVLink 2 ``frame``: incompat flag 0x01, CRC
+    over the new header, signature block appended. A MAVLink 1 frame, an already signed frame or
+    one of an unknown message id is returned unchanged (it cannot be signed)."""
+    if len(frame) < HEADER_LEN + CHECKSUM_LEN or frame[0] != STX_V2 or frame[2] & IFLAG_SIGNED:
+        return frame
+    extra = crc_extra_of(frame[7] | frame[8] << 8 | frame[9] << 16)
+    if extra is None:
+        return frame
+    body = frame[1:2] + bytes((frame[2] | IFLAG_SIGNED,)) + frame[3:-2]
+    head = _STX + body + _CRC.pack(mcrf4xx(extra, mcrf4xx(body, 0xFFFF)))
+    signed = head + bytes((link_id & 0xFF,)) + (timestamp & 0xFFFFFFFFFFFF).to_bytes(6, "little")
+    return signed + sha256(key + signed).digest()[:6]
