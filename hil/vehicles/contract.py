@@ -275,8 +275,8 @@ class VehicleModelContract:
             model.reset((0.0, 0.0, -30.0))
             rng = random.Random(3)
             for _ in range(800):
-                model.step(*random_commands(rng, odd=False)[:1], DT_S,
-                           random_commands(rng, odd=False)[1])
+                motors, servos = random_commands(rng, odd=False)
+                model.step(motors, DT_S, servos)
             finals.append((state_of(model), model.time_s))
         assert finals[0] == finals[1]
 

@@ -15,10 +15,14 @@ from hil.vehicles.entry import VehicleEntry, VehiclePluginError
 def declare_parameters(entry: VehicleEntry) -> Parameters:
     """A store of every fcu and hil parameter and ``entry.params``, at their defaults.
     VehiclePluginError if the model re-declares a parameter differently."""
-    try:
-        return Parameters([*fcu_definitions(), *hil_definitions(), *entry.params])
-    except ValueError as exc:
-        raise VehiclePluginError(f"vehicle {entry.name!r}: {exc}") from None
+    base = [*fcu_definitions(), *hil_definitions()]
+    if entry.params:
+        known = {d.name: d for d in base}
+        for d in entry.params:
+            if d.name in known and known[d.name] != d:
+                raise VehiclePluginError(f"vehicle {entry.name!r} declares parameter {d.name}, which "
+                                         f"fcu-emu already declares differently")
+    return Parameters([*base, *entry.params])
 
 
 def apply_vehicle_defaults(params: Parameters, entry: VehicleEntry) -> None:

@@ -159,7 +159,7 @@ def test_plugin_redeclaring_a_parameter_differently_is_refused():
     from fcu.params import param_float
     entry = VehicleEntry("x", "multicopter", "d", lambda p: None,
                          params=(param_float("SIH_MASS", 2.0, 0.0, None, "kg", "other"),))
-    with pytest.raises(VehiclePluginError, match="SIH_MASS declared twice"):
+    with pytest.raises(VehiclePluginError, match="declares parameter SIH_MASS, which fcu-emu already"):
         vehicle_parameters(entry)
     entry = VehicleEntry("x", "multicopter", "d", lambda p: None, param_defaults={"NOPE_PARAM": 1})
     with pytest.raises(VehiclePluginError, match="unknown parameter NOPE_PARAM"):
