@@ -51,6 +51,7 @@ from dataclasses import dataclass
 
 from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
 from fcu.params import Parameters
+from hil.vehicles.entry import VehicleEntry
 
 GZ_GRAVITY = 9.8
 """m/s², PX4-gazebo-models ``worlds/default.sdf`` <gravity>."""
@@ -409,3 +410,27 @@ def x500_from_params(params: Parameters | None = None) -> GzMulticopter:
     """Factory of the ``x500`` vehicle: a resting x500 at the origin, ESC mapping from
     ``params`` (PX4's 4001_gz_x500 values when None)."""
     return GzMulticopter(gz_config_from_params(params) if params is not None else None)
+
+
+X500_PARAM_DEFAULTS: dict[str, float | int] = {
+    "MAV_TYPE": 2, "SIM_GZ_EN": 1, "CA_AIRFRAME": 0, "CA_ROTOR_COUNT": 4,
+    "CA_ROTOR0_PX": 0.13, "CA_ROTOR0_PY": 0.22, "CA_ROTOR0_KM": 0.05,
+    "CA_ROTOR1_PX": -0.13, "CA_ROTOR1_PY": -0.20, "CA_ROTOR1_KM": 0.05,
+    "CA_ROTOR2_PX": 0.13, "CA_ROTOR2_PY": -0.22, "CA_ROTOR2_KM": -0.05,
+    "CA_ROTOR3_PX": -0.13, "CA_ROTOR3_PY": 0.20, "CA_ROTOR3_KM": -0.05,
+    **{f"SIM_GZ_EC_FUNC{n}": 100 + n for n in range(1, 5)},
+    **{f"SIM_GZ_EC_MIN{n}": 150 for n in range(1, 5)},
+    **{f"SIM_GZ_EC_MAX{n}": 1000 for n in range(1, 5)},
+    "MPC_THR_HOVER": 0.60,
+}
+"""What PX4's ``4001_gz_x500`` sets for this model (used when ``--vehicle x500`` runs against
+another airframe)."""
+
+X500 = VehicleEntry(
+    name="x500",
+    vehicle_type="multicopter",
+    description="PX4 SITL's Gazebo x500 (airframe 4001): gz motor model, 2.06 kg, rotor drag only",
+    factory=x500_from_params,
+    param_defaults=X500_PARAM_DEFAULTS,
+)
+"""Registry entry ``x500`` (entry point group ``fcu_emu.vehicles``)."""

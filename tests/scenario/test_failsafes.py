@@ -37,7 +37,9 @@ TICK = 0.0025
 
 
 def make(**params) -> Scenario:
-    return Scenario(VehicleConfig(params=params))
+    # SIH physics (airframe 10040): the failsafe logic is checked against a vehicle whose
+    # hover thrust is MPC_THR_HOVER, so Stabilized with centred sticks holds altitude.
+    return Scenario(VehicleConfig(airframe=10040, params=params))
 
 
 @pytest.fixture

@@ -81,7 +81,7 @@ def test_attitude_target_body_rates_mode_turns(scenario):
     offboard_hover(s)
     mav = s.client.mav
     yaw0 = yaw_of(s.vehicle.bus.latest(vehicle_attitude).q)
-    hover = float(s.vehicle.params["MPC_THR_HOVER"])
+    hover = s.vehicle.model.hover_thrust  # the x500's (0.73), not its airframe's MPC_THR_HOVER 0.60
     s.stream(lambda: mav.set_attitude_target_encode(0, 1, 1, 128, (1, 0, 0, 0), 0.0, 0.0, 0.5, hover), 2.0)
     yaw1 = yaw_of(s.vehicle.bus.latest(vehicle_attitude).q)
     turned = math.remainder(yaw1 - yaw0, 2 * math.pi)

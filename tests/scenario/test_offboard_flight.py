@@ -41,10 +41,12 @@ def test_climb_step_settles_fast_without_overshoot(scenario):
     assert abs(s.pos.x) < 0.3 and abs(s.pos.y) < 0.3
 
 
-def test_hover_throttle_matches_mpc_thr_hover(scenario):
+def test_hover_throttle_is_the_vehicles_and_the_estimator_learns_it(scenario):
+    """4001's x500 hovers at 0.73 while its airframe says MPC_THR_HOVER 0.60: the motors settle
+    at the model's hover thrust and mc_pos_control uses the hover-thrust estimate of it."""
     s = scenario
     enter_offboard_armed(s)
-    s.stream(lambda: s.position_sp(0, 0, -3.0, yaw=0.0), 8.0)
+    s.stream(lambda: s.position_sp(0, 0, -3.0, yaw=0.0), 10.0)
     samples = []
 
     def sample():
@@ -54,7 +56,8 @@ def test_hover_throttle_matches_mpc_thr_hover(scenario):
 
     s.stream(lambda: s.position_sp(0, 0, -3.0, yaw=0.0), 3.0, until=sample)
     hover = sum(samples) / len(samples)
-    assert abs(hover - s.vehicle.params["MPC_THR_HOVER"]) < 0.05, hover
+    assert abs(hover - s.vehicle.model.hover_thrust) < 0.01, hover
+    assert abs(s.vehicle.position_control.control.hover_thrust - s.vehicle.model.hover_thrust) < 0.01
 
 
 def roll_of(q) -> float:
@@ -69,8 +72,10 @@ def test_attitude_setpoint_10_deg_roll_is_tracked(scenario):
     half = math.radians(10.0) / 2
     q = [math.cos(half), math.sin(half), 0.0, 0.0]
 
+    hover = s.vehicle.model.hover_thrust
+
     def att():
-        return s.client.mav.set_attitude_target_encode(0, 1, 1, 0b111, q, 0, 0, 0, 0.5)
+        return s.client.mav.set_attitude_target_encode(0, 1, 1, 0b111, q, 0, 0, 0, hover)
 
     s.stream(att, 1.5)
     errors = []

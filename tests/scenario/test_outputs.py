@@ -162,7 +162,9 @@ def test_lockstep_flight_rawcommand_follows_px4_scaling_and_esc_status_comes_bac
     chan = f"flight{next(_channels)}"
     obs = CanObserver(chan)
     rec = Recorder(obs, escs=True)
-    s = OutputScenario([f"dronecan+virtual://{chan}?arm=1"], VehicleConfig(param_files=(RIG_DRONECAN,)),
+    # SIH physics (airframe 10040): the climb below is timed for it
+    s = OutputScenario([f"dronecan+virtual://{chan}?arm=1"],
+                       VehicleConfig(airframe=10040, param_files=(RIG_DRONECAN,)),
                        extra_modules=[rec], dialect=dialect)
     rec.driver = s.outputs[0]
     v = s.vehicle

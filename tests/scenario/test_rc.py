@@ -75,7 +75,9 @@ def opened():
             rx = VirtualSbusInput(channels_us=(1500,) * 8 + (1000,) * 8)
         elif rc == "crsf":
             rx = VirtualCrsfInput(channels_us=(1500,) * 8 + (1000,) * 8)
-        s = RcScenario(VehicleConfig(params={**RC_MAP, **params}), rx)
+        # SIH physics (airframe 10040): centred throttle in the manual modes is MPC_THR_HOVER,
+        # which is the hover thrust of this vehicle (not of the x500, whose airframe says 0.60).
+        s = RcScenario(VehicleConfig(airframe=10040, params={**RC_MAP, **params}), rx)
         made.append(s)
         return s
 

@@ -126,8 +126,8 @@ class MulticopterHoverThrustEstimator:
 
     Runs on each new ``vehicle_local_position``. In the air (armed, not landed, and once
     ``dist_bottom`` > 1 m since the last landing) with 1 ms < dt < 1 s and a finite ``az``: predict;
-    then, if a thrust setpoint and an allocator status arrived since the last run and the thrust
-    setpoint and the attitude are < 20 ms old, the allocated thrust (setpoint − unallocated,
+    then, if a thrust setpoint arrived since the last run (and an allocator status exists) and
+    the thrust setpoint and the attitude are < 20 ms old, the allocated thrust (setpoint − unallocated,
     rotated to NED) and −az are fused, with the measurement noise scaled by
     max(1, |vz| − HTE_VZ_THR + 1, |v_xy| − HTE_VXY_THR + 1); the estimate is valid when its
     variance is < 0.001 (and, to become valid, the test ratio < 1) for 2 s; every fusion is
@@ -203,7 +203,9 @@ class MulticopterHoverThrustEstimator:
             e.predict(dt)
             att = self._att_sub.get()
             thr = self._thrust_sub.update()
-            alloc = self._alloc_sub.update() if thr is not None else None
+            # PX4 also waits for a new control_allocator_status, which it publishes every 5 ms;
+            # fcu.allocation skips a status identical to the last clean one, so the latest counts.
+            alloc = self._alloc_sub.peek() if thr is not None else None
             if (thr is not None and alloc is not None and att is not None
                     and now_us - thr.timestamp_us < 20_000 and now_us - att.timestamp_us < 20_000):
                 tx, ty, tz = (s - u for s, u in zip(thr.xyz, alloc.unallocated_thrust, strict=True))

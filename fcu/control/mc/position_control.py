@@ -504,7 +504,7 @@ class MulticopterPositionControl:
         flying = state >= _FLIGHT
         if not flying:
             c.set_hover_thrust(p["MPC_THR_HOVER"])
-        if state == _RAMPUP:
+        if state == _RAMPUP and _isfinite(sp.velocity[2]):
             a = sp.acceleration
             sp.acceleration = (a[0], a[1], NAN)
         if not_taken_off or (flying and self._land.ground_contact):
