@@ -23,6 +23,7 @@ from drivers.url import DriverError
 from fcu.mavlink.endpoint import EndpointConfig, LinkConfig
 from fcu.mavlink.link import PROFILES as LINK_PROFILES
 from fcu.params.storage import ParamStorageError, read_param_file
+from hil.airframes import LIST_AIRFRAMES, format_airframe_list
 from hil.bridge.cli import add_simulator_option, open_simulator, simulator_conflict
 from hil.bridge.world import simulator_world
 from hil.cli_params import add_params_subcommand
@@ -92,8 +93,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help="10 Hz CSV: motor commands, simulated rotor outputs, ESC RPM/online per ESC")
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
-    p.add_argument("--airframe", type=int, default=None,
-                   help="PX4 SYS_AUTOSTART airframe number (default: the --param-file's, else 4001)")
+    p.add_argument("--airframe", type=int, default=None, nargs="?", const=LIST_AIRFRAMES,
+                   help="PX4 SYS_AUTOSTART airframe number (default: the --param-file's, else 4001); "
+                   "without a number: list the airframes")
     p.add_argument("--param", action="append", type=parse_param, default=[], metavar="NAME=VALUE",
                    help="set a parameter (repeatable)")
     p.add_argument("--params-file", action="append", type=Path, default=[], metavar="FILE",
@@ -170,6 +172,9 @@ def _open_error(what: str, exc: BaseException) -> int:
 
 
 def run_sim(args: argparse.Namespace) -> int:
+    if args.airframe == LIST_AIRFRAMES:
+        _say(format_airframe_list())
+        return 0
     if getattr(args, "vehicle", None) == "list":
         _say(format_vehicle_list(list_vehicles()))
         return 0
