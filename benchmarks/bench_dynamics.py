@@ -4,6 +4,8 @@ Run: ``.venv/bin/python benchmarks/bench_dynamics.py [--steps N] [--repeats R]``
 
 Rows:
 * ``Multicopter.step``: one 2.5 ms integration step in flight (quad, SIH defaults).
+* ``GzMulticopter.step (x500)``: the same for PX4's gz x500 (airframe 4001's model), hovering
+  with a small yaw command so it stays airborne for the whole run.
 * ``DynamicsModule.update``: reading actuator_motors + one step.
 * ``GroundTruth+Estimator per tick``: both modules per 400 Hz tick, averaged over their
   decimation (rates every tick, attitude every 2nd, positions every 4th), zero noise.
@@ -29,6 +31,7 @@ from fcu.msg.topics import actuator_motors, vehicle_thrust_setpoint
 from fcu.params import Parameters
 from fcu.system_params import PARAMS as SYS_PARAMS
 from hil.dynamics import DynamicsModule, Multicopter
+from hil.dynamics.gz_multicopter import GzMulticopter
 from hil.dynamics.params import PARAMS as SIH_PARAMS
 from hil.sensors import GroundTruthModule
 
@@ -51,6 +54,19 @@ def bench_step(steps: int) -> None:
     step = m.step
     for _ in range(steps):
         step(cmds, 0.0025)
+
+
+def bench_gz_step(steps: int) -> None:
+    m = GzMulticopter()
+    h = m.hover_thrust
+    step = m.step
+    cmds = (h + 0.001, h + 0.001, h - 0.001, h - 0.001)
+    for start in range(0, steps, 4000):
+        m.reset((0.0, 0.0, -50.0))
+        m.set_rotor_speeds([150.0 + 850.0 * h] * 4)
+        for _ in range(min(4000, steps - start)):
+            step(cmds, 0.0025)
+    assert not m.on_ground
 
 
 def rig(noise: bool):
@@ -101,6 +117,7 @@ def main() -> None:
     a = ap.parse_args()
     rows = [
         ("Multicopter.step", bench_step),
+        ("GzMulticopter.step (x500)", bench_gz_step),
         ("DynamicsModule.update", bench_dyn_module),
         ("GroundTruth+Estimator per tick", bench_gt_est(False)),
         ("GroundTruth+Estimator per tick, noise", bench_gt_est(True)),

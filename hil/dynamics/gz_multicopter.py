@@ -220,8 +220,16 @@ class GzMulticopter:
         """Change the constants, keeping the state (rotor speeds of new rotors start at 0)."""
         self.config = config
         m = config.motor
-        self._rot = tuple((r.position_frd[0], r.position_frd[1], r.position_frd[2], float(r.turning))
-                          for r in config.rotors)
+        e = config.esc
+        chans = []
+        for j in range(len(config.rotors)):
+            f = e.functions[j] - MOTOR_FUNCTION_1 if j < len(e.functions) else -1
+            if 0 <= f < 12:
+                chans.append((f, e.minimum[j], e.maximum[j] - e.minimum[j], e.disarmed[j]))
+            else:
+                chans.append((-1, 0.0, 0.0, 0.0))
+        self._rot = tuple((r.position_frd[0], r.position_frd[1], r.position_frd[2], float(r.turning), *c)
+                          for r, c in zip(config.rotors, chans, strict=True))
         self._w = (self._w + [0.0] * len(self._rot))[: len(self._rot)]
         self._kt = m.motor_constant
         self._km = m.moment_constant
@@ -295,11 +303,12 @@ class GzMulticopter:
         bvy = r01 * ax_ + r11 * ay_ + r21 * az_
 
         kt, km, kd, kr, wmax = self._kt, self._km, self._kd, self._kr, self._wmax
-        a_up, a_dn, ref_of = self._a_up, self._a_dn, self._esc.reference
+        a_up, a_dn = self._a_up, self._a_dn
         w = self._w
+        n_cmd = len(motors)
         fx = fy = fz = mx = my = mz = 0.0
         j = 0
-        for px, py, pz, turning in self._rot:
+        for px, py, pz, turning, f, lo, span, dis in self._rot:
             wj = w[j]
             thrust = kt * wj * wj
             # rotor air velocity ⊥ axis (body z): v_body + ω × r, x and y
@@ -313,7 +322,12 @@ class GzMulticopter:
             mx += -py * thrust - pz * dy - wj * kr * ux
             my += pz * dx + px * thrust - wj * kr * uy
             mz += px * dy - py * dx + turning * km * thrust
-            ref = ref_of(j, motors)
+            # PX4's SIM_GZ_EC output (GzEscMapping.reference, inlined)
+            u = motors[f] if 0 <= f < n_cmd else -1.0
+            if not u >= -1.1920929e-07:
+                ref = dis if f >= 0 else 0.0
+            else:
+                ref = lo + (1.0 if u > 1.0 else (0.0 if u < 0.0 else u)) * span
             if ref > wmax:
                 ref = wmax
             w[j] = wj + (a_up if ref > wj else a_dn) * (ref - wj)
