@@ -13,6 +13,9 @@ armed flag; in lockstep the clock sends the reply, without lockstep this module 
 first HIL_SENSOR or at the first HIL_GPS): ``sensors`` (attitude from the IMU, + mag when sent;
 position from HIL_GPS, + baro when sent) when the simulator sends HIL_GPS, else ``groundtruth``
 (attitude and position from HIL_STATE_QUATERNION, PX4's ground-truth option), else ``none``.
+The estimator follows: with ``groundtruth`` and EMU_EKF_SRC at 0 (auto, which would fuse the IMU
+for attitude as soon as HIL_SENSOR arrives) the bridge sets EMU_EKF_SRC to 1 (ground truth);
+with ``sensors`` auto already fuses the sensor topics. An EMU_EKF_SRC set by the user is kept.
 
 **A simulator that stops** (no HIL_SENSOR for the URL's ``timeout``, default 1 s wall): a
 CRITICAL STATUSTEXT and console line "Simulator lost", the sensor and ground-truth topics stop
@@ -60,6 +63,8 @@ _TOPICS = {t.name: t for t in (
     vehicle_attitude_groundtruth, vehicle_local_position_groundtruth,
     vehicle_global_position_groundtruth)}
 
+EKF_SRC_AUTO, EKF_SRC_GROUNDTRUTH = 0, 1
+"""EMU_EKF_SRC values (fcu.estimator.params)."""
 SOURCE_DETECT_US = 1_000_000
 """Simulator time after the first HIL_SENSOR by which the estimation source is decided."""
 MAV_CMD_COMPONENT_ARM_DISARM = 400
@@ -79,6 +84,7 @@ class SimulatorSense:
         link: the simulator link.
         say: where operator messages go besides STATUSTEXT (default: stdout).
         rate_hz: the tick rate (it must run every tick).
+        params: the parameter store (EMU_EKF_SRC, see the module docstring); None = leave it.
 
     Attributes:
         decoder: the :class:`hil.bridge.protocol.Decoder` (counters of rejected fields).
@@ -89,8 +95,9 @@ class SimulatorSense:
     name = "simulator_mavlink"
 
     def __init__(self, bus: Bus, link: SimulatorLink, say: Callable[[str], None] = console,
-                 rate_hz: float = 400.0) -> None:
+                 rate_hz: float = 400.0, params: Parameters | None = None) -> None:
         self.bus = bus
+        self.params = params
         self.link = link
         self.say = say
         self.rate_hz = rate_hz
@@ -164,6 +171,9 @@ class SimulatorSense:
         elif "HIL_STATE_QUATERNION" in seen:
             self.estimation_source = "groundtruth"
             text = "Estimation: ground truth (HIL_STATE_QUATERNION; the simulator sends no HIL_GPS)"
+            p = self.params
+            if p is not None and "EMU_EKF_SRC" in p and int(p["EMU_EKF_SRC"]) == EKF_SRC_AUTO:
+                p.set("EMU_EKF_SRC", EKF_SRC_GROUNDTRUTH)
         else:
             self.estimation_source = "none"
             text = "Estimation: none (the simulator sends neither HIL_GPS nor HIL_STATE_QUATERNION)"

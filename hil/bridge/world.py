@@ -35,7 +35,7 @@ class SimulatorWorld:
         self.vehicle_type = vehicle_type_from_params(ctx.params)
         mode = "lockstep" if link.lockstep else "real time"
         self.name = f"external simulator {link.description} ({mode})"
-        self.sense = SimulatorSense(ctx.bus, link, say, rate)
+        self.sense = SimulatorSense(ctx.bus, link, say, rate, ctx.params)
         self.act = SimulatorAct(ctx.bus, ctx.params, link, rate)
         self.battery = BatterySimulatorModule(ctx.bus, ctx.params)
         self.sense_modules = [self.sense, self.battery]
