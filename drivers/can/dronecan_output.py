@@ -14,6 +14,11 @@ On the wire, from our node (``UAVCAN_NODE_ID``, default 1):
 From the bus: uavcan.equipment.esc.Status (DTID 1034) → :meth:`esc_status` (temperature K → °C,
 online if heard within 1200 ms), NodeStatus of ESC nodes → FAILURE_GENERIC on ERROR/CRITICAL.
 
+Bus faults: a send or receive that fails (interface down, ENOBUFS, bus-off) or a SocketCAN
+bus-off error frame marks the bus failed (``bus_error``): every ESC reports offline,
+:meth:`prearm_reasons` tells the output module (STATUSTEXT, arming refused). Sending goes on
+every cycle; the first send that succeeds again (or a "restarted" error frame) clears it.
+
 URL options: ``arm=1`` (required to command anything but zeros), ``node_id=1..125`` (default
 UAVCAN_NODE_ID), ``bitrate=`` (default UAVCAN_BITRATE; ignored by socketcan, which is set with
 ``ip link``), ``rate=1..400`` ESC command rate cap (Hz), ``servo_rate=1..50``,
@@ -57,6 +62,9 @@ from fcu.msg.outputs import (
 from fcu.output.mixer import FUNC_MOTOR1, FUNC_MOTOR_MAX
 
 ESC_ONLINE_TIMEOUT_US = 1_200_000
+CAN_ERR_BUSOFF = 0x40
+CAN_ERR_RESTARTED = 0x100
+"""SocketCAN error-frame class bits (linux/can/error.h) in an error frame's id."""
 KELVIN_TO_CELSIUS = -273.15
 _UAVCAN = dronecan.uavcan
 
@@ -118,6 +126,11 @@ class DroneCanOutput(OutputDriver):
         self._any_status = False
         self._n_ec = 0
         self._n_sv = 0
+        self.bus_error: str | None = None
+        """Why the bus is unusable (send failed, bus-off), None while it works."""
+        self.bus_failures = 0
+        """Times the bus went from working to failed."""
+        self.bus_recoveries = 0
 
     @classmethod
     def from_url(cls, url: DriverURL, params=None, bus: can.BusABC | None = None,
@@ -161,9 +174,30 @@ class DroneCanOutput(OutputDriver):
         can_id = message_can_id(priority, dtid, self.node_id)
         send = self.bus.send
         message = can.Message
-        for data in frames:
-            send(message(arbitration_id=can_id, is_extended_id=True, data=data, check=False))
+        try:
+            for data in frames:
+                send(message(arbitration_id=can_id, is_extended_id=True, data=data, check=False))
+        except (can.CanError, OSError) as exc:
+            self._bus_failed(f"{type(exc).__name__}: {exc}")
+            raise
         self.frames_sent += len(frames)
+        if self.bus_error is not None:
+            self._bus_back()
+
+    def _bus_failed(self, why: str) -> None:
+        if self.bus_error is None:
+            self.bus_failures += 1
+        self.bus_error = why
+
+    def _bus_back(self) -> None:
+        self.bus_error = None
+        self.bus_recoveries += 1
+
+    def prearm_reasons(self) -> list[str]:
+        """The output module's readiness hook: the bus is down or bus-off."""
+        if self.bus_error is None:
+            return []
+        return [f"CAN bus {self.name} not working ({self.bus_error})"]
 
     def _put_disarmed(self, timestamp_us: int) -> None:
         self._forced = True
@@ -246,10 +280,17 @@ class DroneCanOutput(OutputDriver):
                 m = recv(0.0)
             except (can.CanError, OSError) as exc:
                 self._count_error(exc)
+                self._bus_failed(f"{type(exc).__name__}: {exc}")
                 break
             if m is None:
                 break
-            if not m.is_extended_id or m.is_error_frame or m.is_remote_frame:
+            if m.is_error_frame:
+                if m.arbitration_id & CAN_ERR_BUSOFF:
+                    self._bus_failed("bus-off")
+                elif m.arbitration_id & CAN_ERR_RESTARTED and self.bus_error is not None:
+                    self._bus_back()
+                continue
+            if not m.is_extended_id or m.is_remote_frame:
                 continue
             cid = m.arbitration_id
             if not cid & 0x80 and (cid & 0x7F) == self.node_id:
@@ -288,9 +329,10 @@ class DroneCanOutput(OutputDriver):
         if not self._any_status:
             return None
         online = 0
-        for i, r in enumerate(self._reports):
-            if r.timestamp_us > 0 and now_us - r.timestamp_us < ESC_ONLINE_TIMEOUT_US:
-                online |= 1 << i
+        if self.bus_error is None:
+            for i, r in enumerate(self._reports):
+                if r.timestamp_us > 0 and now_us - r.timestamp_us < ESC_ONLINE_TIMEOUT_US:
+                    online |= 1 << i
         ec = self.configs["UAVCAN_EC"]
         count = sum(1 for f in ec.functions if FUNC_MOTOR1 <= f <= FUNC_MOTOR_MAX)
         self._status_counter += 1

@@ -154,6 +154,8 @@ class CommanderInputs:
     """Doc-strict violations other modules reported this loop."""
     actions: list[ActionRequest] = field(default_factory=list)
     """``action_request`` messages new this loop (RC switches, stick gestures, mode slot)."""
+    output_reasons: tuple[str, ...] = ()
+    """Latest ``output_prearm_status`` reasons (why a real output is not ready)."""
 
 
 @dataclass(slots=True)
@@ -289,6 +291,7 @@ class CommanderCore:
             i.battery,
             self.gcs.lost,
             self.doc_stream if self.doc_strict else None,
+            output_reasons=i.output_reasons,
         )
 
     @property
@@ -326,6 +329,10 @@ class CommanderCore:
             vehicle_type=self.vehicle_type,
         )
         res = self.arming.arm(now_us, reason, run_checks, cond)
+        if res == TransitionResult.DENIED and not cond.checks_pass:
+            for f in self.checks.failures_for(self.nav_state):
+                if f.message.startswith("Preflight Fail: "):
+                    self.log(f.message, f.severity)
         self._flush_arm_texts()
         if res == TransitionResult.DENIED and self.nav_state == NavState.OFFBOARD:
             self._doc_refused(now_us, "arming in Offboard")
@@ -782,6 +789,7 @@ class Commander:
         self._telemetry = bus.subscribe(t.telemetry_status)
         self._doc = bus.subscribe(doc_strict_violation)
         self._actions = bus.subscribe(action_request)
+        self._output_prearm = bus.subscribe(t.output_prearm_status)
         self._inputs = CommanderInputs()
 
     def doc_strict_summary(self) -> str:
@@ -838,6 +846,8 @@ class Commander:
         i.attitude = self._att.get()
         i.angular_velocity = self._angvel.get()
         i.battery = self._battery.get()
+        op = self._output_prearm.get()
+        i.output_reasons = op.reasons if op is not None else ()
         out = core.loop(now_us, i)
         bus, t = self._bus, self._t
         for text, sev in out.logs:

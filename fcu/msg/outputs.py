@@ -119,6 +119,19 @@ class EscStatus:
     esc: tuple[EscReport, ...] = ()
 
 
+@dataclass(slots=True)
+class OutputPrearmStatus:
+    """Whether the actuator outputs may arm (topic ``output_prearm_status``, emulator-only: PX4's
+    output drivers are always ready). Published by the output module on change and at 1 Hz.
+
+    Attributes:
+        reasons: why a real output is not ready (empty = ready), PX4-style health texts.
+    """
+
+    timestamp_us: int
+    reasons: tuple[str, ...] = ()
+
+
 ACTUATOR_TEST_RELEASE_CONTROL = 0
 ACTUATOR_TEST_DO_CONTROL = 1
 

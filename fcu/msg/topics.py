@@ -84,9 +84,10 @@ from fcu.msg.mission import MissionResult  # noqa: E402
 mission_result = Topic("mission_result", MissionResult)
 
 # Actuator/motor test (commander → fcu/output). Appended by the output piece.
-from fcu.msg.outputs import ActuatorTest  # noqa: E402
+from fcu.msg.outputs import ActuatorTest, OutputPrearmStatus  # noqa: E402
 
 actuator_test = Topic("actuator_test", ActuatorTest, queue_len=12)
+output_prearm_status = Topic("output_prearm_status", OutputPrearmStatus)
 
 # MAVLink link status, one message per link (mavlink_tx → commander GCS-loss). Appended by the
 # MAVLink piece.

@@ -24,7 +24,7 @@ from collections.abc import Sequence
 
 from fcu.bus import Bus
 from fcu.msg.commands import MavlinkLog, Severity
-from fcu.msg.outputs import NUM_ACTUATOR_OUTPUTS, ActuatorOutputs
+from fcu.msg.outputs import NUM_ACTUATOR_OUTPUTS, ActuatorOutputs, OutputPrearmStatus
 from fcu.msg.status import NavState
 from fcu.msg.topics import (
     actuator_armed,
@@ -34,6 +34,7 @@ from fcu.msg.topics import (
     actuator_test,
     esc_status,
     mavlink_log,
+    output_prearm_status,
     vehicle_command,
     vehicle_status,
 )
@@ -49,6 +50,9 @@ RIG_FILE_FOR_GROUP = {
 }
 """A rig file in this repository that maps output functions for a group."""
 ESC_STATUS_PERIOD_US = 100_000
+PREARM_PERIOD_US = 100_000
+"""The pre-arm state is evaluated at 10 Hz (PX4 runs its health checks at 10 Hz)."""
+PREARM_REPUBLISH_US = 1_000_000
 CMD_DO_SET_ACTUATOR = 187
 NUM_ACTUATOR_SETS = 6
 _NAN = float("nan")
@@ -96,6 +100,11 @@ class OutputModule:
         self.arm = ArmState()
         self._param_gen = -1
         self._next_esc_us = 0
+        self._next_prearm_us = 0
+        self._prearm_sent_us = -PREARM_REPUBLISH_US
+        self._prearm: tuple[str, ...] | None = None
+        self._health_sources = [d for d in self.drivers if hasattr(d, "prearm_reasons")]
+        self._health: dict[str, tuple[str, ...]] = {}
         self._load_params()
 
     def _load_params(self) -> None:
@@ -161,6 +170,9 @@ class OutputModule:
             self._start_reported = True
             for text in self.unmapped_warnings():
                 self.bus.publish(mavlink_log, MavlinkLog(now_us, text, Severity.WARNING))
+        if now_us >= self._next_prearm_us:
+            self._next_prearm_us = now_us + PREARM_PERIOD_US
+            self._publish_prearm(now_us)
         if arm.armed != self._was_armed:
             self._was_armed = arm.armed
             if arm.armed:
@@ -208,15 +220,42 @@ class OutputModule:
                     break
 
     def prearm_check(self) -> list[str]:
+        """:meth:`not_ready` plus the real outputs with no function mapped (warned at arming)."""
+        return self.not_ready() + self.unmapped_warnings()
+
+    def not_ready(self) -> list[str]:
         """Reasons arming must be refused (empty = OK): a real output not configured to arm,
-        or an output that reported errors. The commander may turn each into a pre-arm failure."""
+        closed, or not ready by its own account (a driver's optional ``prearm_reasons()``, e.g.
+        a CAN bus that is down). Published as ``output_prearm_status``; the commander's
+        ``OutputCheck`` turns each into a pre-arm failure."""
         out = []
         for d in self.drivers:
             if getattr(d, "real", False) and not d.allow_arm:
                 out.append(f"Output {d.name} not enabled for arming (add arm=1)")
             if d.closed:
                 out.append(f"Output {d.name} closed")
-        return out + self.unmapped_warnings()
+            ready = getattr(d, "prearm_reasons", None)
+            if ready is not None:
+                out.extend(ready())
+        return out
+
+    def _publish_prearm(self, now_us: int) -> None:
+        for d in self._health_sources:
+            now = tuple(d.prearm_reasons())
+            was = self._health.get(d.name, ())
+            if now != was:
+                self._health[d.name] = now
+                for r in now:
+                    if r not in was:
+                        self.bus.publish(mavlink_log, MavlinkLog(now_us, r, Severity.CRITICAL))
+                if was and not now:
+                    self.bus.publish(mavlink_log, MavlinkLog(now_us, f"Output {d.name} ready again",
+                                                             Severity.INFO))
+        reasons = tuple(self.not_ready())
+        if reasons != self._prearm or now_us - self._prearm_sent_us >= PREARM_REPUBLISH_US:
+            self._prearm = reasons
+            self._prearm_sent_us = now_us
+            self.bus.publish(output_prearm_status, OutputPrearmStatus(now_us, reasons))
 
     def close(self) -> None:
         """Disarm and close every driver; one that fails does not keep the others open."""

@@ -19,6 +19,7 @@ from fcu.commander.checks.estimate import EstimateCheck
 from fcu.commander.checks.manual_control import ManualControlCheck
 from fcu.commander.checks.mode import ModeCheck
 from fcu.commander.checks.offboard import OffboardCheck
+from fcu.commander.checks.outputs import OutputCheck
 
 
 def default_checks() -> list[HealthCheck]:
@@ -29,6 +30,7 @@ def default_checks() -> list[HealthCheck]:
         DataLinkCheck(),
         BatteryCheck(),
         ArmPermissionCheck(),
+        OutputCheck(),
         ModeCheck(),
     ]
 
@@ -47,5 +49,6 @@ __all__ = [
     "ManualControlCheck",
     "ModeCheck",
     "OffboardCheck",
+    "OutputCheck",
     "default_checks",
 ]

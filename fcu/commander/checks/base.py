@@ -62,6 +62,8 @@ class CheckInputs:
     gcs_connection_lost: bool = False
     doc_stream: StreamMonitor | None = None
     """Doc-strict setpoint stream timing (None = firmware behaviour)."""
+    output_reasons: tuple[str, ...] = ()
+    """Why a real actuator output is not ready (``output_prearm_status``; empty = ready)."""
 
 
 @dataclass(slots=True)
