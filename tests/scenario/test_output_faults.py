@@ -18,8 +18,8 @@ from fcu.bus import Bus
 from fcu.msg.commands import Severity
 from fcu.msg.topics import esc_status, mavlink_log, output_prearm_status
 from fcu.output import OutputModule
-from fcu.params import Parameters
 from fcu.output.params import PARAMS as OUTPUT_PARAMS
+from fcu.params import Parameters
 from hil.runner import VehicleConfig
 from tests.scenario.test_outputs import OutputScenario
 
@@ -123,15 +123,19 @@ def test_can_bus_down_is_reported_and_recovers():
         esc_side.shutdown()
 
 
+def error_frame(bits: int) -> can.Message:
+    return can.Message(arbitration_id=bits, is_error_frame=True, is_extended_id=False, data=bytes(8))
+
+
 def test_bus_off_error_frame_marks_the_bus_failed_until_restarted():
     chan = f"fault{next(_chan)}"
     bus, mod, drv, flaky = module_rig(chan)
     other = can.Bus(interface="virtual", channel=chan)
     try:
-        other.send(can.Message(arbitration_id=0x40, is_error_frame=True, is_extended_id=False, data=bytes(8)))
+        other.send(error_frame(0x40))
         drv.poll(0)
         assert drv.bus_error == "bus-off"
-        other.send(can.Message(arbitration_id=0x100, is_error_frame=True, is_extended_id=False, data=bytes(8)))
+        other.send(error_frame(0x100))
         drv.poll(2500)
         assert drv.bus_error is None
     finally:
