@@ -45,6 +45,7 @@ BENCH_QUICK: dict[str, list[str]] = {
     "bench_dynamics.py": ["--steps", "500", "--repeats", "1"],
     "bench_can.py": ["--seconds", "0.2"],
     "bench_rc.py": ["--frames", "500", "--repeats", "1"],
+    "bench_hil.py": ["--seconds", "1", "--runs", "1"],
 }
 """Small sizes per benchmark script; a script the README lists must have an entry here."""
 
