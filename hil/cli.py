@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from urllib.parse import parse_qsl, urlsplit
 
+from drivers.dds.cli import add_ros2_options, open_ros2
 from drivers.output import SignalExit, install_signal_handlers, open_output
 from drivers.output.registry import is_real_output_url
 from drivers.output.signals import begin_shutdown, ignore_late_signals, reset_shutdown
@@ -28,6 +29,7 @@ from hil.bridge.cli import add_simulator_option, open_simulator, simulator_confl
 from hil.bridge.world import simulator_world
 from hil.cli_params import add_params_subcommand
 from hil.clock import LockstepClock, RealTimeClock
+from hil.plot import add_plot_subcommand
 from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig, build_parameters
 from hil.vehicles import BENCH_VEHICLE, format_vehicle_list, list_vehicles
 
@@ -105,6 +107,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    "start, saved after every change")
     p.add_argument("--mission-file", type=Path, default=None, metavar="FILE",
                    help="keep uploaded missions, fences and rally points in FILE")
+    p.add_argument("--log-dir", type=Path, default=Path("."), metavar="DIR",
+                   help="run directory (PX4 SITL's rootfs): ULog logs in DIR/log/YYYY-MM-DD/HH_MM_SS.ulg, "
+                   "served by MAVLink log download; DIR is also the MAVLink FTP root (default: .)")
     p.add_argument("--seed", type=int, default=0, help="random seed (estimator noise)")
     p.add_argument("--home", type=parse_home, default=PX4_SITL_HOME, metavar="LAT,LON,ALT",
                    help="home position (default PX4 SITL's 47.397742,8.545594,488)")
@@ -125,11 +130,13 @@ def build_parser() -> argparse.ArgumentParser:
                      "module.path:Class; default the airframe's PX4_SIM_MODEL, else sihsim_quadx; "
                      "'list' lists the registered models")
     add_simulator_option(sim)
+    add_ros2_options(sim)
     bench = sub.add_parser("bench", help="drive real outputs on a test stand (no flight dynamics)",
                            description="A PX4 on a bench: the same autopilot and MAVLink links as "
                            "'sim', but the vehicle never moves; use with --output for ESC rigs.")
     add_run_options(bench)
     add_params_subcommand(sub)
+    add_plot_subcommand(sub)
     return parser
 
 
@@ -207,7 +214,7 @@ def run_sim(args: argparse.Namespace) -> int:
     params.setdefault("MAV_SYS_ID", args.instance + 1)  # PX4 SITL's rcS: instance N is system N + 1
     config = VehicleConfig(airframe=airframe, params=params, param_files=tuple(args.params_file),
                            home=args.home, seed=args.seed, param_file=args.param_file,
-                           mission_file=args.mission_file,
+                           mission_file=args.mission_file, log_dir=args.log_dir,
                            vehicle=BENCH_VEHICLE if on_bench(args) else getattr(args, "vehicle", None))
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
     sim_link = None
@@ -234,21 +241,25 @@ def run_sim(args: argparse.Namespace) -> int:
             for item in [*links, *rc_inputs, *([sim_link] if sim_link else [])]:
                 item.close()
             return _open_error(f"RC input {url}", exc)
+    ros2 = None
     try:
         built = build_parameters(config)
         for url in args.output:
             outputs.append(open_output(url, built[0]))
+        ros2 = open_ros2(args, built[0])
         vehicle = SimulatedVehicle(clock, config, links, outputs=outputs,
-                                   params=built,
+                                   params=built, extra_modules=ros2.modules,
                                    esc_log=args.esc_log,
                                    rc_inputs=rc_inputs,
                                    world=simulator_world(sim_link) if sim_link else None,
                                    vehicle_name="external simulator" if sim_link else "")
-    except (DriverError, OSError, ValueError, KeyError) as exc:  # ParamStorageError is a ValueError
-        for item in [*links, *outputs, *rc_inputs, *([sim_link] if sim_link else [])]:
+    except (DriverError, OSError, ValueError, KeyError, RuntimeError) as exc:  # ParamStorageError: ValueError
+        opened = [*links, *outputs, *rc_inputs, *([sim_link] if sim_link else []), *([ros2] if ros2 else [])]
+        for item in opened:
             item.close()
         _say(f"fcu-emu: {exc}", sys.stderr)
         return 2
+    ros2.bind(vehicle)
 
     pace = "lockstep (as fast as possible)" if args.lockstep else f"real time x{args.speed:g}"
     world = "on a bench (no dynamics)" if on_bench(args) else "simulated dynamics"
@@ -264,6 +275,11 @@ def run_sim(args: argparse.Namespace) -> int:
         _say(f"  output  {out.name} ({armable})")
     for url, rx in zip(args.rc, rc_inputs, strict=True):
         _say(f"  RC      {rx.module_name} {url}")
+    if vehicle.logger is not None:
+        _say(f"  logs    {vehicle.logger.run_dir / 'log'} (SDLOG_MODE {vehicle.logger.mode}); "
+             f"MAVLink FTP root {vehicle.logger.run_dir}")
+    for tr in ros2.transports:
+        _say(f"  ROS 2   {tr.description}")
     for warning in vehicle.output.unmapped_warnings() if vehicle.output is not None else ():
         _say(f"  WARNING {warning}")
 
@@ -280,7 +296,10 @@ def run_sim(args: argparse.Namespace) -> int:
         status = 128 + signal.SIGINT
     finally:
         begin_shutdown()
-        vehicle.shutdown()
+        try:
+            vehicle.shutdown()
+        finally:
+            ros2.close()
     stats = vehicle.scheduler.stats
     wall = time.monotonic() - t0
     if vehicle.params["EMU_DOC_STRICT"]:
@@ -296,7 +315,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         status = run_sim(args)
         ignore_late_signals()  # all is closed: a late Ctrl-C must not change the exit status
         return status
-    if args.command == "params":
+    if args.command in ("params", "plot"):
         return args.func(args)
     return 2
 

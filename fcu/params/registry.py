@@ -22,6 +22,7 @@ PARAM_MODULES: tuple[str, ...] = (
     "fcu.mavlink.params",
     "fcu.rc.params",
     "fcu.output.params",
+    "fcu.dds.params",
 )
 
 
