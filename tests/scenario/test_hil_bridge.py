@@ -9,6 +9,7 @@ vehicle's socket before the next HIL_SENSOR, so every run is exactly reproducibl
 from __future__ import annotations
 
 import math
+import time
 
 import pytest
 
@@ -179,3 +180,36 @@ def test_disconnect_then_reconnect(bridged) -> None:
     assert att is not None and att.timestamp_us > 300 * DT + 700_000
     lpos = b.vehicle.bus.latest(vehicle_local_position)
     assert lpos.xy_valid and math.isfinite(lpos.z)
+
+
+def test_without_lockstep_real_time_and_one_reply_per_sensor() -> None:
+    from hil.bridge import SimulatorLink, SimulatorURL, simulator_world
+    from hil.clock import RealTimeClock
+    from hil.runner import SimulatedVehicle, VehicleConfig
+
+    sim = FakeSimulator.listen(dt_us=DT)
+    link = SimulatorLink(SimulatorURL.parse(f"tcp://127.0.0.1:{sim.port}?lockstep=0&timeout=0.5"))
+    said: list[str] = []
+    vehicle = SimulatedVehicle(RealTimeClock(), VehicleConfig(), world=simulator_world(link, said.append))
+    n = 300  # 1.2 s: the estimation source is announced after 1 s
+
+    def script(s: FakeSimulator) -> None:
+        s.open()
+        s.wait_heartbeat()
+        for _ in range(n):  # a simulator on its own clock: it does not wait for the replies
+            s.step(s.hil_state(s.t_us + DT), wait_reply=False)
+            time.sleep(DT / 1e6)
+        s.wait_replies(n, timeout=5)
+        s.disconnect()
+
+    try:
+        sim.start(script)
+        vehicle.run_for(10.0, until=sim.done.is_set)
+        sim.join()
+        replies = sim.rec.replies
+        assert len(replies) == n == link.stats.sensors
+        assert all(r.flags == 0 and r.mode == 1 for r in replies)  # no lockstep flag
+        assert "Estimation: ground truth (HIL_STATE_QUATERNION; the simulator sends no HIL_GPS)" in said
+    finally:
+        vehicle.close()
+        sim.close()
