@@ -63,6 +63,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from pymavlink.dialects.v20 import common as mavlink2
+
 from fcu.geo import MapProjection
 from fcu.msg.estimate import (
     VehicleAngularVelocity,
@@ -111,6 +113,9 @@ DEVICE_ID_BARO = 6620172
 DEVICE_ID_DIFF_PRESS = 1377548
 DEVICE_ID_GPS = 11993091
 
+Pairs = list[tuple[str, object]]
+"""(topic name, message) pairs, in publication order."""
+
 _NAN = float("nan")
 _ZERO16: tuple[float, ...] = (0.0,) * NUM_CONTROLS
 
@@ -158,14 +163,14 @@ class Decoder:
         self._last_gyro_us = None
 
     # -- HIL_SENSOR -----------------------------------------------------------------------
-    def sensor_messages(self, m, now_us: int, sample_us: int) -> list[tuple[str, object]]:
+    def sensor_messages(self, m: mavlink2.MAVLink_hil_sensor_message, now_us: int, sample_us: int) -> Pairs:
         """HIL_SENSOR → sensor_accel/gyro/mag/baro, differential_pressure, and the gyro on
         vehicle_angular_velocity_groundtruth (see the module doc)."""
         if m.id != 0:
             self.ignored_ids += 1
             return []
         bits = m.fields_updated
-        out: list[tuple[str, object]] = []
+        out: Pairs = []
         if bits & BARO == BARO and _finite(m.temperature):
             self.temperature = float(m.temperature)
         temp = self.temperature
@@ -216,7 +221,7 @@ class Decoder:
         return ((w[0] - last[0]) * inv, (w[1] - last[1]) * inv, (w[2] - last[2]) * inv)
 
     # -- HIL_GPS --------------------------------------------------------------------------
-    def gps_messages(self, m, now_us: int, sample_us: int) -> list[tuple[str, object]]:
+    def gps_messages(self, m: mavlink2.MAVLink_hil_gps_message, now_us: int, sample_us: int) -> Pairs:
         """HIL_GPS (id 0) → sensor_gps."""
         if m.id != 0:
             self.ignored_ids += 1
@@ -233,7 +238,8 @@ class Decoder:
         return [("sensor_gps", gps)]
 
     # -- HIL_STATE_QUATERNION -------------------------------------------------------------
-    def groundtruth_messages(self, m, now_us: int, sample_us: int) -> list[tuple[str, object]]:
+    def groundtruth_messages(self, m: mavlink2.MAVLink_hil_state_quaternion_message,
+                             now_us: int, sample_us: int) -> Pairs:
         """HIL_STATE_QUATERNION → vehicle_attitude/local_position/global_position_groundtruth
         (and vehicle_angular_velocity_groundtruth while no gyro has arrived)."""
         w, x, y, z = (float(v) for v in m.attitude_quaternion)
@@ -252,7 +258,7 @@ class Decoder:
         vx, vy, vz = m.vx / 100.0, m.vy / 100.0, m.vz / 100.0
         ax, ay, az = _kinematic_accel_ned(q, self.last_accel_frd)
         heading = math.atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]))
-        out: list[tuple[str, object]] = []
+        out: Pairs = []
         if self.last_gyro_frd is None:
             rates = (float(m.rollspeed), float(m.pitchspeed), float(m.yawspeed))
             if _finite(*rates):
@@ -275,14 +281,16 @@ class Decoder:
         return (self._ref.ref_lat_deg, self._ref.ref_lon_deg, self._ref_alt)
 
     # -- DISTANCE_SENSOR, HIL_OPTICAL_FLOW -------------------------------------------------
-    def distance_messages(self, m, now_us: int, sample_us: int) -> list[tuple[str, object]]:
+    def distance_messages(self, m: mavlink2.MAVLink_distance_sensor_message, now_us: int,
+                          sample_us: int) -> Pairs:
         q = int(m.signal_quality) if hasattr(m, "signal_quality") else 0
         quality = -1 if q == 0 else 100 * (q - 1) // 99
         return [("distance_sensor", DistanceSensor(
             now_us, int(m.id), m.min_distance / 100.0, m.max_distance / 100.0,
             m.current_distance / 100.0, m.covariance * 1e-4, quality, int(m.orientation)))]
 
-    def optical_flow_messages(self, m, now_us: int, sample_us: int) -> list[tuple[str, object]]:
+    def optical_flow_messages(self, m: mavlink2.MAVLink_hil_optical_flow_message,
+                              now_us: int, sample_us: int) -> Pairs:
         gyro = (float(m.integrated_xgyro), float(m.integrated_ygyro), float(m.integrated_zgyro))
         if not _finite(*gyro):
             gyro = (_NAN, _NAN, _NAN)
