@@ -151,6 +151,5 @@ def test_simulator_that_stops_while_armed(bridged) -> None:
     assert "Simulator lost: no HIL_SENSOR for 0.3 s; outputs disarmed" in b.said
     assert any(t.startswith("Simulator lost") for t in b.statustexts())
     assert not b.vehicle.status.armed  # forced disarm
-    flags = b.vehicle.commander.flags if hasattr(b.vehicle.commander, "flags") else None
-    if flags is not None and hasattr(flags, "attitude_invalid"):
-        assert flags.attitude_invalid  # the estimate aged out: the commander's own check
+    flags = b.vehicle.commander.core.checks.flags
+    assert flags.attitude_invalid and flags.local_position_invalid  # the estimates aged out
