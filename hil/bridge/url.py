@@ -1,6 +1,7 @@
 """``--simulator`` URLs.
 
-Grammar: ``SCHEME://HOST:PORT[?lockstep=1|0][&timeout=S]``
+Grammar: ``SCHEME://HOST[:PORT][?lockstep=1|0][&timeout=S]``; without a port, PX4's
+4560 + instance (``px4-rc.simulator``).
 
 * ``tcp://HOST:PORT`` — connect to a simulator that listens (PX4's role; Gazebo classic, RotorPy,
   AirSim, jMAVSim listen on 4560 + instance). Default host 127.0.0.1.
@@ -55,8 +56,10 @@ class SimulatorURL:
     raw: str = ""
 
     @classmethod
-    def parse(cls, url: str) -> SimulatorURL:
-        """Raises drivers.url.BadDriverOption (a ValueError) for anything malformed."""
+    def parse(cls, url: str, instance: int = 0) -> SimulatorURL:
+        """``instance``: the SITL instance (``--instance``), added to the default port.
+
+        Raises drivers.url.BadDriverOption (a ValueError) for anything malformed."""
         try:
             parsed = DriverURL.parse(url)
         except Exception as exc:  # DriverError: not scheme://...
@@ -69,7 +72,7 @@ class SimulatorURL:
         timeout = float(opts.get("timeout", 1.0))
         if not 0.01 <= timeout <= 3600:
             raise BadDriverOption(f"{url}: timeout must be 0.01..3600 s")
-        host = parsed.host or f":{DEFAULT_PORT}"
-        if ":" not in host:
-            host = f"{host}:{DEFAULT_PORT}"
+        host = parsed.host or f":{DEFAULT_PORT + instance}"
+        if ":" not in host.rsplit("]", 1)[-1]:
+            host = f"{host}:{DEFAULT_PORT + instance}"
         return cls(parsed.scheme, host, bool(opts.get("lockstep", True)), timeout, url)

@@ -202,6 +202,8 @@ def test_urls() -> None:
     assert (u.scheme, u.lockstep, u.timeout_s) == ("tcpin", False, 0.5)
     assert SimulatorURL.parse("udp://:14560").scheme == "udp"
     assert SimulatorURL.parse("tcp://10.0.0.2").address == "10.0.0.2:4560"
+    assert SimulatorURL.parse("tcp://10.0.0.2", instance=2).address == "10.0.0.2:4562"
+    assert SimulatorURL.parse("tcp://10.0.0.2:5000", instance=2).address == "10.0.0.2:5000"
     for bad in ("serial:///dev/ttyACM0", "tcp://h:1?speed=2", "tcp://h:1?lockstep=maybe", "nothing",
                 "tcp://h:1?timeout=0"):
         with pytest.raises(BadDriverOption):
