@@ -29,7 +29,6 @@ from hil.bridge.cli import add_simulator_option, open_simulator, simulator_confl
 from hil.bridge.world import simulator_world
 from hil.cli_params import add_params_subcommand
 from hil.clock import LockstepClock, RealTimeClock
-from hil.plot import add_plot_subcommand
 from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig, build_parameters
 from hil.vehicles import BENCH_VEHICLE, format_vehicle_list, list_vehicles
 
@@ -107,9 +106,6 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    "start, saved after every change")
     p.add_argument("--mission-file", type=Path, default=None, metavar="FILE",
                    help="keep uploaded missions, fences and rally points in FILE")
-    p.add_argument("--log-dir", type=Path, default=Path("."), metavar="DIR",
-                   help="run directory (PX4 SITL's rootfs): ULog logs in DIR/log/YYYY-MM-DD/HH_MM_SS.ulg, "
-                   "served by MAVLink log download; DIR is also the MAVLink FTP root (default: .)")
     p.add_argument("--seed", type=int, default=0, help="random seed (estimator noise)")
     p.add_argument("--home", type=parse_home, default=PX4_SITL_HOME, metavar="LAT,LON,ALT",
                    help="home position (default PX4 SITL's 47.397742,8.545594,488)")
@@ -136,7 +132,6 @@ def build_parser() -> argparse.ArgumentParser:
                            "'sim', but the vehicle never moves; use with --output for ESC rigs.")
     add_run_options(bench)
     add_params_subcommand(sub)
-    add_plot_subcommand(sub)
     return parser
 
 
@@ -214,7 +209,7 @@ def run_sim(args: argparse.Namespace) -> int:
     params.setdefault("MAV_SYS_ID", args.instance + 1)  # PX4 SITL's rcS: instance N is system N + 1
     config = VehicleConfig(airframe=airframe, params=params, param_files=tuple(args.params_file),
                            home=args.home, seed=args.seed, param_file=args.param_file,
-                           mission_file=args.mission_file, log_dir=args.log_dir,
+                           mission_file=args.mission_file,
                            vehicle=BENCH_VEHICLE if on_bench(args) else getattr(args, "vehicle", None))
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
     sim_link = None
@@ -275,9 +270,6 @@ def run_sim(args: argparse.Namespace) -> int:
         _say(f"  output  {out.name} ({armable})")
     for url, rx in zip(args.rc, rc_inputs, strict=True):
         _say(f"  RC      {rx.module_name} {url}")
-    if vehicle.logger is not None:
-        _say(f"  logs    {vehicle.logger.run_dir / 'log'} (SDLOG_MODE {vehicle.logger.mode}); "
-             f"MAVLink FTP root {vehicle.logger.run_dir}")
     for tr in ros2.transports:
         _say(f"  ROS 2   {tr.description}")
     for warning in vehicle.output.unmapped_warnings() if vehicle.output is not None else ():
@@ -315,7 +307,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         status = run_sim(args)
         ignore_late_signals()  # all is closed: a late Ctrl-C must not change the exit status
         return status
-    if args.command in ("params", "plot"):
+    if args.command == "params":
         return args.func(args)
     return 2
 
