@@ -7,7 +7,10 @@ says once which estimation source the run uses, and declares the simulator lost 
 
 :class:`SimulatorAct` runs after the allocator (the world act module): it turns
 ``actuator_motors`` / ``actuator_servos`` into the 16 HIL_ACTUATOR_CONTROLS channels and the
-armed flag; in lockstep the clock sends the reply, without lockstep this module does.
+armed flag; in lockstep the clock sends the reply, without lockstep this module does. Like PX4's
+``SimulatorMavlink::send_esc_telemetry`` it also publishes a made-up ``esc_status`` from the
+controls (current 1 + 15·|u| A when armed, rpm u·6000, temperature 20 + 40·|u| °C, the battery's
+voltage; ESCs up to the last channel with a function), so ESC telemetry streams have data.
 
 **Estimation source** (printed and sent as STATUSTEXT once, 1 s of simulator time after the
 first HIL_SENSOR or at the first HIL_GPS): ``sensors`` (attitude from the IMU, + mag when sent;
@@ -33,12 +36,15 @@ from collections.abc import Callable
 
 from fcu.bus import Bus
 from fcu.msg.commands import MavlinkLog, VehicleCommand
+from fcu.msg.outputs import CONNECTED_ESC_MAX, ESC_CONNECTION_TYPE_PPM, EscReport, EscStatus
 from fcu.msg.topics import (
     actuator_armed,
     actuator_motors,
     actuator_servos,
+    battery_status,
     differential_pressure,
     distance_sensor,
+    esc_status,
     mavlink_log,
     sensor_accel,
     sensor_baro,
@@ -213,6 +219,9 @@ class SimulatorAct:
         self._servos = bus.subscribe(actuator_servos)
         self._armed = bus.subscribe(actuator_armed)
         self._status = bus.subscribe(vehicle_status)
+        self._battery = bus.subscribe(battery_status)
+        self._esc_pub = bus.advertise(esc_status)
+        self._esc_counter = 0
         self._gen = -1
         self._hold_disarmed = False
         self._losses = 0
@@ -250,5 +259,22 @@ class SimulatorAct:
             0 if motors is None else motors.reversible_flags,
             None if servos is None else servos.control, live, self._fac)
         link.set_outputs(self.controls, live)
+        if link.started and not link.lost:
+            self._publish_esc_status(now_us, live)
         if not link.lockstep:
             link.send_replies()
+
+    def _publish_esc_status(self, now_us: int, armed: bool) -> None:
+        funcs = self.functions[:CONNECTED_ESC_MAX]
+        count = max((i for i, f in enumerate(funcs) if f), default=0) + 1
+        bat = self._battery.get()
+        volts = bat.voltage_v if bat is not None else float("nan")
+        reports = []
+        for i in range(count):
+            u = self.controls[i]
+            reports.append(EscReport(now_us, 0, int(u * 6000), volts, 1.0 + abs(u) * 15.0 if armed else 0.0,
+                                     20.0 + abs(u) * 40.0, actuator_function=funcs[i]))
+        self._esc_counter += 1
+        mask = (1 << count) - 1
+        self._esc_pub.publish(EscStatus(now_us, self._esc_counter, count, ESC_CONNECTION_TYPE_PPM, mask, mask,
+                                        tuple(reports)))

@@ -13,7 +13,14 @@ import time
 
 import pytest
 
-from fcu.msg.topics import sensor_baro, sensor_gps, sensor_mag, vehicle_attitude, vehicle_local_position
+from fcu.msg.topics import (
+    esc_status,
+    sensor_baro,
+    sensor_gps,
+    sensor_mag,
+    vehicle_attitude,
+    vehicle_local_position,
+)
 from tests.unit.bridge.bridged import DT, MAV_CMD_ARM, MAV_CMD_TAKEOFF, NAN, Bridged, at_rest, make_bridged
 from tests.unit.bridge.fake_simulator import FakeSimulator
 
@@ -94,6 +101,10 @@ def test_armed_flags_and_channel_mapping(bridged) -> None:
         assert all(0.0 <= c <= 1.0 for c in r.controls[:4])
         assert r.controls[4:] == (0.0,) * 12
     assert replies[-1].mode == 1 and replies[-1].controls == (0.0,) * 16  # disarmed again
+    esc = b.vehicle.bus.latest(esc_status)  # PX4's made-up ESC telemetry from the controls
+    assert esc.esc_count == 4 and esc.esc_online_flags == 0b1111
+    assert [r.actuator_function for r in esc.esc] == [101, 102, 103, 104]
+    assert all(r.esc_rpm == 0 and r.esc_current == 0.0 for r in esc.esc)  # disarmed
 
 
 def test_channel_mapping_follows_pwm_main_func(bridged) -> None:
