@@ -55,10 +55,10 @@ class Scheduler:
         self._stop = False
 
     def add(self, module: Module) -> None:
-        """Append a module; it runs after the ones added before it within a tick."""
-        period = round(1e6 / module.rate_hz)
-        if period < self.tick_us:
-            raise ValueError(f"{module.name} at {module.rate_hz} Hz is faster than the tick")
+        """Append a module; it runs after the ones added before it within a tick. A module
+        faster than the tick runs on every tick (PX4: work items triggered by the gyro run at
+        most at IMU_GYRO_RATEMAX, e.g. 250 Hz on a slower board)."""
+        period = max(round(1e6 / module.rate_hz), self.tick_us)
         self._tasks.append(_Task(module, period, self._next_tick_us, self.tick_us))
 
     @property

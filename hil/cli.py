@@ -29,7 +29,11 @@ from hil.bridge.cli import add_simulator_option, open_simulator, simulator_confl
 from hil.bridge.world import simulator_world
 from hil.cli_params import add_params_subcommand
 from hil.clock import LockstepClock, RealTimeClock
+from hil.config_file import ConfigError, apply_config, subparser
+from hil.plot import add_plot_subcommand
+from hil.realtime import OverrunMonitor, apply_realtime, overrun_summary, parse_cpus
 from hil.runner import PX4_SITL_HOME, SimulatedVehicle, VehicleConfig, build_parameters
+from hil.service import SystemdNotifier, add_service_subcommand
 from hil.vehicles import BENCH_VEHICLE, format_vehicle_list, list_vehicles
 
 
@@ -106,9 +110,22 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    "start, saved after every change")
     p.add_argument("--mission-file", type=Path, default=None, metavar="FILE",
                    help="keep uploaded missions, fences and rally points in FILE")
+    p.add_argument("--log-dir", type=Path, default=Path("."), metavar="DIR",
+                   help="run directory (PX4 SITL's rootfs): ULog logs in DIR/log/YYYY-MM-DD/HH_MM_SS.ulg, "
+                   "served by MAVLink log download; DIR is also the MAVLink FTP root (default: .)")
     p.add_argument("--seed", type=int, default=0, help="random seed (estimator noise)")
     p.add_argument("--home", type=parse_home, default=PX4_SITL_HOME, metavar="LAT,LON,ALT",
                    help="home position (default PX4 SITL's 47.397742,8.545594,488)")
+    p.add_argument("--config", type=Path, default=None, metavar="FILE.toml",
+                   help="take options from a TOML file (keys = these option names); "
+                   "options given here override it")
+    p.add_argument("--rt-priority", type=int, default=None, metavar="N",
+                   help="run the loop SCHED_FIFO at priority N (1..99) and lock memory; needs root "
+                   "or CAP_SYS_NICE/CAP_IPC_LOCK, else a note says why and it runs normally")
+    p.add_argument("--cpu", type=parse_cpus, default=None, metavar="N",
+                   help="pin the process to CPU N (or a list: 2,3 / 2-3)")
+    p.add_argument("--mlock", action="store_true",
+                   help="lock memory (mlockall) without --rt-priority")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -132,6 +149,8 @@ def build_parser() -> argparse.ArgumentParser:
                            "'sim', but the vehicle never moves; use with --output for ESC rigs.")
     add_run_options(bench)
     add_params_subcommand(sub)
+    add_plot_subcommand(sub)
+    add_service_subcommand(sub)
     return parser
 
 
@@ -209,7 +228,7 @@ def run_sim(args: argparse.Namespace) -> int:
     params.setdefault("MAV_SYS_ID", args.instance + 1)  # PX4 SITL's rcS: instance N is system N + 1
     config = VehicleConfig(airframe=airframe, params=params, param_files=tuple(args.params_file),
                            home=args.home, seed=args.seed, param_file=args.param_file,
-                           mission_file=args.mission_file,
+                           mission_file=args.mission_file, log_dir=args.log_dir,
                            vehicle=BENCH_VEHICLE if on_bench(args) else getattr(args, "vehicle", None))
     clock = LockstepClock() if args.lockstep else RealTimeClock(speed=args.speed)
     sim_link = None
@@ -270,10 +289,27 @@ def run_sim(args: argparse.Namespace) -> int:
         _say(f"  output  {out.name} ({armable})")
     for url, rx in zip(args.rc, rc_inputs, strict=True):
         _say(f"  RC      {rx.module_name} {url}")
+    if vehicle.logger is not None:
+        _say(f"  logs    {vehicle.logger.run_dir / 'log'} (SDLOG_MODE {vehicle.logger.mode}); "
+             f"MAVLink FTP root {vehicle.logger.run_dir}")
     for tr in ros2.transports:
         _say(f"  ROS 2   {tr.description}")
     for warning in vehicle.output.unmapped_warnings() if vehicle.output is not None else ():
         _say(f"  WARNING {warning}")
+    priority = args.rt_priority if not clock.is_lockstep else None
+    rt = apply_realtime(priority, args.cpu, args.mlock or args.rt_priority is not None)
+    if priority is None and args.rt_priority is not None:
+        rt.notes.append("--rt-priority ignored in lockstep (a SCHED_FIFO busy loop would starve the machine)")
+    for done in rt.done:
+        _say(f"  RT      {done}")
+    for note in rt.notes:
+        _say(f"  NOTE    {note}")
+    if not clock.is_lockstep:
+        vehicle.scheduler.add(OverrunMonitor(vehicle.bus, vehicle.scheduler.stats))
+    notifier = SystemdNotifier()
+    if notifier.enabled:
+        vehicle.scheduler.add(notifier)
+        notifier.ready(f"{args.command}: airframe {airframe}")
 
     t0 = time.monotonic()
     status = 0
@@ -288,26 +324,36 @@ def run_sim(args: argparse.Namespace) -> int:
         status = 128 + signal.SIGINT
     finally:
         begin_shutdown()
+        notifier.stopping()
         try:
             vehicle.shutdown()
         finally:
             ros2.close()
+            notifier.close()
     stats = vehicle.scheduler.stats
     wall = time.monotonic() - t0
     if vehicle.params["EMU_DOC_STRICT"]:
         _say(vehicle.commander.doc_strict_summary())
     _say(f"fcu-emu {args.command}: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.2f} s "
-         f"({stats.ticks} ticks, {stats.overruns} overruns); outputs disarmed")
+         f"({overrun_summary(stats.ticks, stats.overruns)}); outputs disarmed")
     return status
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(argv)
+    if args.command in ("sim", "bench") and args.config is not None:
+        try:
+            args = apply_config(subparser(parser, args.command), args, argv)
+        except ConfigError as exc:
+            _say(f"fcu-emu: {exc}", sys.stderr)
+            return 2
     if args.command in ("sim", "bench"):
         status = run_sim(args)
         ignore_late_signals()  # all is closed: a late Ctrl-C must not change the exit status
         return status
-    if args.command == "params":
+    if args.command in ("params", "plot", "service"):
         return args.func(args)
     return 2
 

@@ -42,10 +42,14 @@ def test_manual_clock_advances():
         c.advance_us(-1)
 
 
-def test_faster_than_tick_is_rejected():
-    s = Scheduler(LockstepClock(), tick_hz=100)
-    with pytest.raises(ValueError):
-        s.add(Recorder("x", 400, []))
+def test_faster_than_tick_runs_every_tick():
+    """IMU_GYRO_RATEMAX 250: the 400 Hz modules run on every 4 ms tick (PX4's gyro-driven work
+    items run at most at the gyro rate)."""
+    log = []
+    s = Scheduler(LockstepClock(), tick_hz=250)
+    s.add(Recorder("x", 400, log))
+    s.run_for(20_000)
+    assert [t for _, t in log] == [0, 4000, 8000, 12000, 16000]
 
 
 def test_realtime_clock_is_monotonic_and_scaled():
