@@ -5,15 +5,14 @@ Two figures from the same run and machine:
 * **built-in**: the default vehicle on :class:`hil.clock.LockstepClock` (dynamics, sensor models
   and ground truth in the process), at rest on the ground for ``--seconds``: ticks per wall s.
 * **external**: the same autopilot with ``--simulator tcp://127.0.0.1:PORT`` (lockstep,
-  :class:`hil.clock.SimulatorClock`) against a minimal raw-socket simulator in another thread
+  :class:`hil.clock.SimulatorClock`) against a minimal raw-socket simulator in another process
   that listens like Gazebo classic, waits for the HEARTBEAT, then per step sends one
   pre-packed HIL_SENSOR (+ HIL_STATE_QUATERNION) and blocks until the HIL_ACTUATOR_CONTROLS
   answer; steps per wall s (= round trips) and the emulator's ticks per wall s.
 
 The simulator steps at ``--rate`` Hz (400 = one emulator tick per step; 250 = PX4 SITL's IMU
-rate, 1-2 ticks per step). Both figures are medians over ``--runs``; the simulator thread shares
-the interpreter (the GIL) with the emulator, so the external figure is a lower bound of what a
-simulator in its own process gets.
+rate, 1-2 ticks per step). Both figures are medians over ``--runs``. ``--thread`` runs the
+simulator in a thread of this process instead (it then shares the GIL: slower).
 
     .venv/bin/python benchmarks/bench_hil.py [--seconds 10] [--runs 3] [--rate 400]
 """
@@ -21,6 +20,7 @@ simulator in its own process gets.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import socket
 import statistics
 import sys
@@ -91,23 +91,39 @@ def raw_simulator(srv: socket.socket, steps: int, dt_us: int, result: dict) -> N
     conn.close()
 
 
-def run_external(seconds: float, rate_hz: float) -> tuple[float, float]:
+def _simulator_process(srv: socket.socket, steps: int, dt_us: int, wall, done) -> None:
+    result: dict = {}
+    raw_simulator(srv, steps, dt_us, result)
+    wall.value = result.get("wall", -1.0)
+    done.set()
+
+
+def run_external(seconds: float, rate_hz: float, thread: bool = False) -> tuple[float, float]:
     dt_us = round(1e6 / rate_hz)
     steps = round(seconds * rate_hz)
     srv = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     srv.bind(("127.0.0.1", 0))
     srv.listen(1)
     result: dict = {}
-    th = threading.Thread(target=raw_simulator, args=(srv, steps, dt_us, result), daemon=True)
+    if thread:
+        th = threading.Thread(target=raw_simulator, args=(srv, steps, dt_us, result), daemon=True)
+        finished = lambda: "wall" in result  # noqa: E731
+    else:
+        ctx = multiprocessing.get_context("fork")
+        wall, done = ctx.Value("d", -1.0), ctx.Event()
+        th = ctx.Process(target=_simulator_process, args=(srv, steps, dt_us, wall, done), daemon=True)
+        finished = done.is_set
     th.start()
     link = SimulatorLink(SimulatorURL.parse(f"tcp://127.0.0.1:{srv.getsockname()[1]}?timeout=2"))
     vehicle = SimulatedVehicle(SimulatorClock(link), VehicleConfig(),
                                world=simulator_world(link, lambda _: None))
     ticks0 = vehicle.scheduler.stats.ticks
     # the simulator closes after its last step: the emulator then stops at once (until)
-    vehicle.run_for(seconds + 5, until=lambda: "wall" in result)
+    vehicle.run_for(seconds + 5, until=finished)
     ticks = vehicle.scheduler.stats.ticks - ticks0
     th.join(10)
+    if not thread and wall.value > 0:
+        result["wall"] = wall.value
     vehicle.close()
     srv.close()
     if "wall" not in result:
@@ -130,11 +146,12 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=10.0, help="simulated seconds per run")
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--rate", type=float, default=400.0, help="the simulator's step rate, Hz")
+    ap.add_argument("--thread", action="store_true", help="simulator in a thread, not a process")
     args = ap.parse_args()
     builtin, ext_steps, ext_ticks = [], [], []
     for _ in range(args.runs):
         builtin.append(run_builtin(args.seconds))
-        s, t = run_external(args.seconds, args.rate)
+        s, t = run_external(args.seconds, args.rate, args.thread)
         ext_steps.append(s)
         ext_ticks.append(t)
     b, s, t = statistics.median(builtin), statistics.median(ext_steps), statistics.median(ext_ticks)
