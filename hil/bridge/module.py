@@ -169,6 +169,12 @@ class SimulatorSense:
 
     def _announce_source(self, now_us: int) -> None:
         seen = self.seen
+        p = self.params
+        forced = int(p["EMU_EKF_SRC"]) if p is not None and "EMU_EKF_SRC" in p else EKF_SRC_AUTO
+        if forced == EKF_SRC_GROUNDTRUTH:
+            self.estimation_source = "groundtruth"
+            self._tell(6, "Estimation: ground truth (HIL_STATE_QUATERNION; EMU_EKF_SRC 1 set)", now_us)
+            return
         if "HIL_GPS" in seen:
             self.estimation_source = "sensors"
             published = self._published()
@@ -177,9 +183,12 @@ class SimulatorSense:
         elif "HIL_STATE_QUATERNION" in seen:
             self.estimation_source = "groundtruth"
             text = "Estimation: ground truth (HIL_STATE_QUATERNION; the simulator sends no HIL_GPS)"
-            p = self.params
-            if p is not None and "EMU_EKF_SRC" in p and int(p["EMU_EKF_SRC"]) == EKF_SRC_AUTO:
+            if p is not None and "EMU_EKF_SRC" in p and forced == EKF_SRC_AUTO:
                 p.set("EMU_EKF_SRC", EKF_SRC_GROUNDTRUTH)
+            elif forced != EKF_SRC_AUTO:
+                text = ("Estimation: sensors only (EMU_EKF_SRC set): no position, the simulator sends "
+                        "no HIL_GPS")
+                self.estimation_source = "sensors"
         else:
             self.estimation_source = "none"
             text = "Estimation: none (the simulator sends neither HIL_GPS nor HIL_STATE_QUATERNION)"
