@@ -14,10 +14,12 @@ import time
 import pytest
 
 from fcu.msg.topics import (
+    distance_sensor,
     esc_status,
     sensor_baro,
     sensor_gps,
     sensor_mag,
+    sensor_optical_flow,
     vehicle_attitude,
     vehicle_local_position,
 )
@@ -40,10 +42,15 @@ def test_lockstep_handshake_time_and_one_reply_per_sensor(bridged, role) -> None
         if role == "udp":  # PX4's UDP mode waits for the simulator's first datagram
             sim.send(sim.mav.heartbeat_encode(1, 0, 0, 0, 0))
         sim.wait_heartbeat()
-        at_rest(sim, n)
+        at_rest(sim, n - 1)
+        dist = sim.mav.distance_sensor_encode(0, 10, 4000, 12, 0, 0, 25, 0)
+        flow = sim.mav.hil_optical_flow_encode(0, 0, 4000, 0.01, -0.02, 0.001, 0.002, 0.0, 0, 255, 0, 0.12)
+        sim.step(dist, flow, sim.hil_state(sim.t_us + DT))
         sim.disconnect()
 
     b.run(script)
+    assert b.vehicle.bus.latest(distance_sensor).current_distance == pytest.approx(0.12)
+    assert b.vehicle.bus.latest(sensor_optical_flow).pixel_flow == pytest.approx((0.01, -0.02))
     hb = b.sim.rec.heartbeats[0]
     assert hb.autopilot == 12 and hb.base_mode & 128 == 0
     cmd = b.sim.rec.commands[0]
