@@ -14,4 +14,5 @@ PARAMS = (
               reboot_required=True),
     param_bool("EMU_DOC_STRICT", False, "Enforce and report the Offboard doc's rules"),
     param_int("EMU_SEED", 0, 0, 2**31 - 1, description="Random seed of the simulation"),
+    param_bool("SYS_FAILURE_EN", False, "Enable failure injection"),
 )

@@ -37,6 +37,7 @@ from typing import Any, Protocol
 from fcu.allocation.module import ControlAllocator
 from fcu.bus import Bus
 from fcu.commander.commander import Commander
+from fcu.commander.failure_injector import FailureInjector
 from fcu.control.mc.attitude_control import MulticopterAttitudeControl
 from fcu.control.mc.hover_thrust_estimator import MulticopterHoverThrustEstimator
 from fcu.control.mc.position_control import MulticopterPositionControl
@@ -44,9 +45,11 @@ from fcu.control.mc.rate_control import MulticopterRateControl
 from fcu.estimator.module import EstimatorModule
 from fcu.land_detector.module import LandDetectorModule
 from fcu.navigation.flight_mode_manager import FlightModeManager
+from fcu.navigation.geofence import GeofenceModule
 from fcu.params import Parameters
 from hil.dynamics.base import VEHICLE_TYPES, VehicleModel
 from hil.dynamics.module import DynamicsModule
+from hil.failure_injection import sensor_failure_handlers
 from hil.sensors.battery import BatterySimulatorModule
 from hil.sensors.groundtruth import GroundTruthModule
 
@@ -91,6 +94,7 @@ MC_APPS: tuple[App, ...] = (
     App("land_detector", lambda c: LandDetectorModule(c.bus, c.params)),
     COMMANDER,
     FLIGHT_MODE_MANAGER,
+    App("geofence", lambda c: GeofenceModule(c.bus, c.params)),
     App("hover_thrust_estimator", lambda c: MulticopterHoverThrustEstimator(c.bus, c.params)),
     App("position_control", lambda c: MulticopterPositionControl(c.bus, c.params)),
     App("attitude_control", lambda c: MulticopterAttitudeControl(c.bus, c.params)),
@@ -196,6 +200,8 @@ class SimulatedWorld:
         self.name = f"simulated dynamics ({vehicle_name})" if vehicle_name else "simulated dynamics"
         self.dynamics = DynamicsModule(ctx.bus, ctx.params, model)
         self.sense_modules: list[Module] = [make(ctx, model) for make in SENSOR_MODULES]
+        self.failure_injector = FailureInjector(ctx.bus, sensor_failure_handlers(self.sense_modules))
+        self.sense_modules.insert(0, self.failure_injector)
         self.act_modules: list[Module] = [self.dynamics]
         self.groundtruth = next((m for m in self.sense_modules if isinstance(m, GroundTruthModule)), None)
         self.battery = next((m for m in self.sense_modules if isinstance(m, BatterySimulatorModule)), None)

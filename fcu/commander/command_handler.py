@@ -40,6 +40,11 @@ CMD_DO_SET_ACTUATOR = 187
 
 ANSWERED_BY_MAVLINK: frozenset[int] = frozenset({512, 511, 510, 520, 519, 410, 528, 525})
 """Commands the MAVLink module answers itself; never ACKed by the commander."""
+CMD_DO_SET_MISSION_CURRENT = 224
+CMD_INJECT_FAILURE = 420
+ANSWERED_ELSEWHERE: frozenset[int] = frozenset({CMD_DO_SET_MISSION_CURRENT, CMD_INJECT_FAILURE})
+"""Commands another module answers: DO_SET_MISSION_CURRENT the navigator; INJECT_FAILURE the
+MAVLink receiver (DENIED while SYS_FAILURE_EN = 0), then the failure injector / simulator."""
 
 FORCE_MAGIC = 21196
 COMP_ID_MISSIONPLANNER = 190
@@ -152,6 +157,10 @@ class CommandTarget(Protocol):
 
     def log(self, text: str, severity: int) -> None: ...
 
+    def mission_state(self) -> tuple[bool, int]:
+        """(a valid mission is loaded, its item count) from the navigator's mission_result."""
+        ...
+
 
 class CommandHandler:
     """Decides each command's result. ``handle`` returns the ACK to publish, or None for no ACK."""
@@ -163,7 +172,7 @@ class CommandHandler:
         t = self._t
         if (cmd.target_system not in (t.system_id, 0)) or (cmd.target_component not in (t.component_id, 0)):
             return None
-        if cmd.command in ANSWERED_BY_MAVLINK:
+        if cmd.command in ANSWERED_BY_MAVLINK or cmd.command in ANSWERED_ELSEWHERE:
             return None
         fn = _HANDLERS.get(cmd.command)
         result = VehicleCmdResult.UNSUPPORTED if fn is None else fn(self, now_us, cmd)
@@ -295,8 +304,22 @@ class CommandHandler:
         return VehicleCmdResult.ACCEPTED if ok else VehicleCmdResult.TEMPORARILY_REJECTED
 
     def _mission_start(self, now_us: int, cmd: VehicleCommand) -> VehicleCmdResult:
-        self._t.log("Mission start denied! No valid mission", Severity.CRITICAL)
-        return VehicleCmdResult.DENIED
+        """PX4: with a valid mission and param1 (first item) in [−1, count): switch to Mission
+        and arm → ACCEPTED, else TEMPORARILY_REJECTED ("Switching to Mission is currently not
+        available"); a NaN / out-of-range param1 → DENIED; no valid mission → DENIED, "Mission
+        start denied! No valid mission". The navigator takes param1 as the current item."""
+        valid, total = self._t.mission_state()
+        if not valid:
+            self._t.log("Mission start denied! No valid mission", Severity.CRITICAL)
+            return VehicleCmdResult.DENIED
+        if not (math.isfinite(cmd.param1) and -1 <= cmd.param1 < total):
+            return VehicleCmdResult.DENIED
+        reason = ArmDisarmReason.MISSION_START
+        if self._t.request_mode(NavState.AUTO_MISSION) and \
+                self._t.arm(now_us, reason, run_checks=True) != TransitionResult.DENIED:
+            return VehicleCmdResult.ACCEPTED
+        self._t.reject_mode(now_us, NavState.AUTO_MISSION)
+        return VehicleCmdResult.TEMPORARILY_REJECTED
 
     def _reboot(self, now_us: int, cmd: VehicleCommand) -> VehicleCmdResult:
         p1 = int(cmd.param1) if math.isfinite(cmd.param1) else 0

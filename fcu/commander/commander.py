@@ -64,7 +64,7 @@ from fcu.msg.estimate import (
     VehicleLocalPosition,
 )
 from fcu.msg.manual import SOURCE_RC, ManualControlSetpoint
-from fcu.msg.mission import MissionResult
+from fcu.msg.mission import GeofenceResult, MissionResult
 from fcu.msg.offboard import OffboardControlMode
 from fcu.msg.outputs import ActuatorArmed
 from fcu.msg.status import (
@@ -113,6 +113,7 @@ FOREIGN_PARAM_DEFAULTS: dict[str, float | int] = {
     "MAV_COMP_ID": 1,
     "RC_MAP_FLTMODE": 0,
     "EMU_DOC_STRICT": 0,
+    "GF_ACTION": 2,
 }
 """Parameters owned by other modules, with the value used if they are not declared."""
 
@@ -143,6 +144,7 @@ class CommanderInputs:
     offboard_control_mode: OffboardControlMode | None = None
     battery: BatteryStatus | None = None
     mission_result: MissionResult | None = None
+    geofence_result: GeofenceResult | None = None
     new_manual_control: bool = False
     new_offboard_control_mode: bool = False
     new_land_detected: bool = False
@@ -291,6 +293,8 @@ class CommanderCore:
             i.battery,
             self.gcs.lost,
             self.doc_stream if self.doc_strict else None,
+            i.mission_result,
+            i.geofence_result,
             output_reasons=i.output_reasons,
         )
 
@@ -397,6 +401,10 @@ class CommanderCore:
 
     def set_home(self, now_us: int, lat: float, lon: float, alt: float, yaw: float) -> bool:
         return self.home.set_manually(now_us, lat, lon, alt, yaw, self._in.local_position)
+
+    def mission_state(self) -> tuple[bool, int]:
+        mr = self._in.mission_result
+        return (False, 0) if mr is None else (bool(mr.valid), int(mr.seq_total))
 
     # -- loop -----------------------------------------------------------------------------
     def update(self, now_us: int, inputs: CommanderInputs) -> CommanderOutputs:
@@ -604,6 +612,14 @@ class CommanderCore:
                 else NavState.AUTO_LOITER
             )
             self.intention.change(mode, self.armed, self.nav_state)
+        elif (
+            self.armed
+            and not self.landed
+            and mr.finished
+            and mr.timestamp_us >= self.nav_state_timestamp_us
+            and self.nav_state == NavState.AUTO_MISSION
+        ):
+            self.intention.change(NavState.AUTO_LOITER, self.armed, self.nav_state)
 
     def _sticks_moving(self, m: ManualControlSetpoint) -> bool:
         """The firmware's test (``sticks_moving``: stick *rate* above COM_RC_STICK_OV %/s), or in
@@ -786,6 +802,7 @@ class Commander:
         self._manual = bus.subscribe(t.manual_control_setpoint)
         self._battery = bus.subscribe(t.battery_status)
         self._mission = bus.subscribe(t.mission_result)
+        self._geofence = bus.subscribe(t.geofence_result)
         self._telemetry = bus.subscribe(t.telemetry_status)
         self._doc = bus.subscribe(doc_strict_violation)
         self._actions = bus.subscribe(action_request)
@@ -843,6 +860,7 @@ class Commander:
             return
         i.local_position = self._lpos.get()
         i.global_position = self._gpos.get()
+        i.geofence_result = self._geofence.get()
         i.attitude = self._att.get()
         i.angular_velocity = self._angvel.get()
         i.battery = self._battery.get()

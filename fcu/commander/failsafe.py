@@ -473,6 +473,7 @@ class _Callers:
     gcs: int = 0
     battery: dict[int, int] = field(default_factory=dict)
     mode_fallback: int = 0
+    geofence: int = 0
 
 
 class Failsafe(FailsafeFramework):
@@ -488,6 +489,7 @@ class Failsafe(FailsafeFramework):
             {w: self.new_caller_id() for w in (1, 2, 3)},
             self.new_caller_id(),
         )
+        self._ids.geofence = self.new_caller_id()
         self._was_armed = False
         self._manual_control_lost_at_arming = False
         self._battery_warning_at_arming = 0
@@ -526,6 +528,10 @@ class Failsafe(FailsafeFramework):
         if w in self._ids.battery:
             self.check_failsafe(self._ids.battery[w], True, _battery_action(bat_act, w))
 
+        gf_action = _foreign(p, "GF_ACTION", 0) if state.armed else 0
+        if gf_action != 0:
+            self.check_failsafe(self._ids.geofence, flags.geofence_breached, _geofence_action(gf_action))
+
         fb = self.check_mode_fallback(flags, state.user_intended_mode, state.vehicle_type)
         self.check_failsafe(
             self._ids.mode_fallback,
@@ -559,6 +565,26 @@ class Failsafe(FailsafeFramework):
 @lru_cache(maxsize=16)
 def _fallback_options(action: Action) -> ActionOptions:
     return ActionOptions(action, allow_user_takeover=UserTakeover.ALWAYS)
+
+
+def _foreign(param: Callable[[str], float | int], name: str, default: int) -> int:
+    """A navigator parameter, or ``default`` where the lookup does not have it."""
+    try:
+        return int(param(name))
+    except KeyError:
+        return default
+
+
+@lru_cache(maxsize=8)
+def _geofence_action(param_value: int) -> ActionOptions:
+    """PX4 ``Failsafe::fromGfActParam``: 1 Warn, 2 Hold, 3 Return, 4 Terminate (no takeover),
+    5 Land; other values Warn. Not delayed by COM_FAIL_ACT_T (the user may still switch modes to
+    fly back in); the action stays until a mode change or disarm, so a Return that brings the
+    vehicle back inside the fence goes on to land."""
+    action = {1: Action.WARN, 2: Action.HOLD, 3: Action.RTL, 4: Action.TERMINATE, 5: Action.LAND}.get(
+        param_value, Action.WARN)
+    takeover = UserTakeover.NEVER if action == Action.TERMINATE else UserTakeover.ALWAYS_MODE_SWITCH_ONLY
+    return ActionOptions(action, ClearCondition.ON_MODE_CHANGE_OR_DISARM, allow_user_takeover=takeover)
 
 
 @lru_cache(maxsize=32)

@@ -25,3 +25,4 @@ class FailsafeFlags:
     gcs_connection_lost: bool = False
     battery_warning: int = 0
     battery_unhealthy: bool = False
+    geofence_breached: bool = False

@@ -67,9 +67,9 @@ REQUIREMENTS: dict[NavState, ModeRequirements] = {
 }
 
 
-NOT_BUILT: frozenset[int] = frozenset({NavState.ORBIT, NavState.AUTO_FOLLOW_TARGET, NavState.AUTO_PRECLAND})
-"""Nav states whose flight task this emulator does not have (PX4's FlightTaskOrbit, the
-navigator's follow-target and precision-land modes). They are never entered: a request is
+NOT_BUILT: frozenset[int] = frozenset({NavState.AUTO_FOLLOW_TARGET, NavState.AUTO_PRECLAND})
+"""Nav states whose flight task this emulator does not have (the navigator's follow-target and
+precision-land modes; Orbit is :mod:`fcu.navigation.tasks.orbit`). They are never entered: a request is
 answered as PX4 answers a mode that cannot run (TEMPORARILY_REJECTED, "Switching to <mode> is
 currently not available"), armed or not, rather than accepted into a mode that would only freeze
 the vehicle."""

@@ -8,7 +8,11 @@ timeouts and sends MISSION_CURRENT at 1 Hz on every link, as PX4's mission manag
 
 Topics published: ``mavlink_log`` (PX4's mission texts), ``mission`` (at start and on every
 plan change).
-Topics read: ``vehicle_status`` (MISSION_CURRENT mission_mode).
+The navigator's other telemetry, ORBIT_EXECUTION_STATUS (from ``orbit_status``, 5 Hz while in
+Orbit), is sent here too.
+
+Topics read: ``vehicle_status`` (MISSION_CURRENT mission_mode), ``mission_result`` (the
+navigator's progress: current item, MISSION_ITEM_REACHED, mission_state).
 
 MISSION_ACK and MISSION_COUNT carry PX4's plan CRC32 in ``opaque_id`` and MISSION_CURRENT its
 mission_id / fence_id / rally_points_id: these extension fields are newer than pymavlink's common
@@ -27,7 +31,16 @@ from pymavlink.dialects.v20 import common as mavlink2
 from fcu.bus import Bus
 from fcu.mavlink.link import MavlinkLink
 from fcu.mission.items import WireItem
-from fcu.mission.protocol import AckOut, CountOut, CurrentOut, ItemOut, MissionManager, Output, RequestOut
+from fcu.mission.protocol import (
+    AckOut,
+    CountOut,
+    CurrentOut,
+    ItemOut,
+    MissionManager,
+    Output,
+    ReachedOut,
+    RequestOut,
+)
 from fcu.mission.store import MissionStore
 from fcu.msg import topics
 from fcu.msg.commands import MavlinkLog
@@ -36,6 +49,7 @@ from fcu.msg.status import NavState
 
 log = logging.getLogger("fcu.mavlink")
 
+ORBIT_STATUS_RATE_HZ = 5.0
 _MISSION_ACTIVE_STATES = frozenset((NavState.AUTO_MISSION, NavState.AUTO_TAKEOFF, NavState.AUTO_LAND))
 
 Message = mavlink2.MAVLink_message
@@ -87,6 +101,9 @@ class MavlinkMissionProtocol:
         self._managers: dict[int, tuple[MavlinkLink, MissionManager]] = {}
         self._store_gen = self.store.generation
         self._published = False
+        self._result = self.bus.subscribe(topics.mission_result)
+        self._orbit = self.bus.subscribe(topics.orbit_status)
+        self._next_orbit_us = 0
         for link in receiver.links:
             self.manager(link)
         handlers = {
@@ -157,9 +174,26 @@ class MavlinkMissionProtocol:
     def update(self, now_us: int) -> None:
         st = self.bus.latest(topics.vehicle_status)
         active = st is not None and st.nav_state in _MISSION_ACTIVE_STATES
+        in_mission = st is not None and st.nav_state == NavState.AUTO_MISSION
+        result = self._result.get()
         for link in self.receiver.links:
-            self.manager(link).update(now_us, active, self.send_mission_current)
+            self.manager(link).update(now_us, active, self.send_mission_current, result, in_mission)
             self._flush(link, now_us)
+        self._send_orbit_status(now_us, st)
+
+    def _send_orbit_status(self, now_us: int, status) -> None:
+        """ORBIT_EXECUTION_STATUS at ORBIT_STATUS_RATE_HZ while the Orbit task publishes
+        ``orbit_status`` (PX4's stream: 2 Hz normal / 5 Hz onboard, sent on new data)."""
+        orbit = self._orbit.get()
+        if orbit is None or status is None or status.nav_state != NavState.ORBIT:
+            return
+        if now_us < self._next_orbit_us or now_us - orbit.timestamp_us > 500_000:
+            return
+        self._next_orbit_us = now_us + int(1e6 / ORBIT_STATUS_RATE_HZ)
+        for link in self.receiver.links:
+            link.send(link.mav.orbit_execution_status_encode(
+                orbit.timestamp_us, orbit.radius, orbit.frame, int(round(orbit.x * 1e7)),
+                int(round(orbit.y * 1e7)), orbit.z))
 
     def _flush(self, link: MavlinkLink, now_us: int) -> None:
         m = self.manager(link)
@@ -191,7 +225,7 @@ class MavlinkMissionProtocol:
         s = self.store
         self.bus.publish(topics.mission, Mission(
             now_us, s.count(0), s.current_seq, s.land_start_index, s.land_index, s.crc32(0), s.crc32(1),
-            s.crc32(2), s.count(1), s.count(2)))
+            s.crc32(2), s.count(1), s.count(2), tuple(s.items(0)), tuple(s.items(1))))
 
     @staticmethod
     def _frame(mav: mavlink2.MAVLink, out: Output) -> bytes | None:
@@ -234,4 +268,6 @@ class MavlinkMissionProtocol:
                        w.autocontinue, w.param1, w.param2, w.param3, w.param4, w.x, w.y, w.z, w.mission_type)
         if isinstance(out, CurrentOut):
             return mav.mission_current_encode(out.seq, out.total, out.mission_state, out.mission_mode)
+        if isinstance(out, ReachedOut):
+            return mav.mission_item_reached_encode(out.seq)
         raise TypeError(f"unknown mission output {out!r}")

@@ -2,7 +2,8 @@
 
 Pure classes, no bus: :class:`~fcu.mission.store.MissionStore` (one per vehicle),
 :class:`~fcu.mission.protocol.MissionManager` (one per link); the MAVLink glue is
-:mod:`fcu.mavlink.mission_protocol`. Mission execution is not implemented.
+:mod:`fcu.mavlink.mission_protocol`. Missions are flown by the navigator
+(:mod:`fcu.navigation.tasks.mission`), geofences enforced by :mod:`fcu.navigation.geofence`.
 """
 
 from fcu.mission.items import StoredItem, WireItem, format_item, parse_item

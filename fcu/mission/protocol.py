@@ -22,7 +22,9 @@ Behaviour (PX4 ``mavlink_mission.cpp``):
 - MISSION_CLEAR_ALL (type 0/1/2/255) → ACCEPTED; MISSION_SET_CURRENT; MISSION_CURRENT at 1 Hz.
 
 A new mission's current item is the one marked ``current`` or else 0 (PX4's navigator moves an
-unset current item to 0 right after the upload; there is no navigator mission here).
+unset current item to 0 right after the upload). The navigator's progress comes back through
+``mission_result`` (:meth:`MissionManager.update`): the current item, MISSION_ITEM_REACHED and
+MISSION_CURRENT's mission_state (NO_MISSION, NOT_STARTED, ACTIVE, PAUSED, COMPLETE).
 """
 
 from __future__ import annotations
@@ -69,6 +71,10 @@ SEVERITY_INFO = 6
 
 # MISSION_STATE / MISSION_MODE (MISSION_CURRENT extensions)
 MISSION_STATE_NO_MISSION = 1
+MISSION_STATE_NOT_STARTED = 2
+MISSION_STATE_ACTIVE = 3
+MISSION_STATE_PAUSED = 4
+MISSION_STATE_COMPLETE = 5
 MISSION_MODE_ACTIVE = 1
 MISSION_MODE_SUSPENDED = 2
 
@@ -128,7 +134,14 @@ class CurrentOut:
     rally_points_id: int
 
 
-Output = AckOut | CountOut | RequestOut | ItemOut | CurrentOut
+@dataclass(frozen=True, slots=True)
+class ReachedOut:
+    """MISSION_ITEM_REACHED."""
+
+    seq: int
+
+
+Output = AckOut | CountOut | RequestOut | ItemOut | CurrentOut | ReachedOut
 
 
 class MissionManager:
@@ -158,6 +171,8 @@ class MissionManager:
         self._transfer_land_start = -1
         self._transfer_land = -1
         self._next_current_us = 0
+        self._last_current: tuple[int, int] | None = None
+        self._last_reached: tuple[int, int] = (0, -1)
         self.outbox: list[Output] = []
         self.texts: list[tuple[str, int]] = []
 
@@ -419,20 +434,43 @@ class MissionManager:
 
     # --- time ------------------------------------------------------------------------------
 
-    def update(self, now_us: int, mission_active: bool = False, send_current: bool = True) -> None:
-        """Periodic part (PX4 ``send()``): MISSION_CURRENT at 1 Hz, request retries, timeouts.
+    def update(self, now_us: int, mission_active: bool = False, send_current: bool = True,
+               result=None, in_mission: bool = False) -> None:
+        """Periodic part (PX4 ``send()``): MISSION_CURRENT at 1 Hz and at once when the current
+        item changes, MISSION_ITEM_REACHED when the navigator reaches an item, request retries,
+        timeouts.
 
-        ``mission_active``: nav_state is AUTO_MISSION/TAKEOFF/LAND (MISSION_CURRENT mode field).
+        ``mission_active``: nav_state is AUTO_MISSION/TAKEOFF/LAND (MISSION_CURRENT mode field);
+        ``in_mission``: nav_state is AUTO_MISSION; ``result``: the navigator's latest
+        ``mission_result`` (:class:`fcu.msg.mission.MissionResult`) or None.
         """
         store = self.store
-        if send_current and now_us >= self._next_current_us:
+        count = store.count(MISSION_TYPE_MISSION)
+        crc = store.crc32(MISSION_TYPE_MISSION)
+        ours = result is not None and result.mission_id == crc and result.seq_total == count
+        if ours and result.seq_reached >= 0 and (crc, result.seq_reached) != self._last_reached:
+            self._last_reached = (crc, result.seq_reached)
+            self.outbox.append(ReachedOut(result.seq_reached))
+        if ours:
+            store.track_current(result.seq_current)
+        if count == 0:
+            state = MISSION_STATE_NO_MISSION
+        elif ours and result.complete:
+            state = MISSION_STATE_COMPLETE
+        elif in_mission:
+            state = MISSION_STATE_ACTIVE
+        elif ours and result.started:
+            state = MISSION_STATE_PAUSED
+        else:
+            state = MISSION_STATE_NOT_STARTED
+        key = (store.current_seq, state)
+        if send_current and (now_us >= self._next_current_us or key != self._last_current):
             self._next_current_us = now_us + MISSION_CURRENT_INTERVAL_US
-            count = store.count(MISSION_TYPE_MISSION)
+            self._last_current = key
             self.outbox.append(CurrentOut(
-                store.current_seq & 0xFFFF, count if count > 0 else UINT16_MAX, MISSION_STATE_NO_MISSION,
+                store.current_seq & 0xFFFF, count if count > 0 else UINT16_MAX, state,
                 MISSION_MODE_ACTIVE if mission_active else MISSION_MODE_SUSPENDED,
-                store.crc32(MISSION_TYPE_MISSION), store.crc32(MISSION_TYPE_FENCE),
-                store.crc32(MISSION_TYPE_RALLY)))
+                crc, store.crc32(MISSION_TYPE_FENCE), store.crc32(MISSION_TYPE_RALLY)))
         if (self.state == WpmState.GETLIST and self.time_last_sent_us > 0
                 and now_us - self.time_last_sent_us > RETRY_TIMEOUT_US):
             self._send_request(self.transfer_seq, now_us)

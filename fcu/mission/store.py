@@ -107,6 +107,12 @@ class MissionStore:
         self.generation += 1
         return True
 
+    def track_current(self, seq: int) -> None:
+        """The navigator moved on to ``seq`` (PX4's navigator writes its progress back to the
+        mission state): no new ``generation``, so the navigator is not told again."""
+        if 0 <= seq < self.count(MISSION_TYPE_MISSION):
+            self.current_seq = seq
+
     # --- persistence (PX4 keeps plans in dataman, a file on SITL) -----------------------------
 
     def to_json(self) -> str:

@@ -100,6 +100,12 @@ from fcu.msg.mission import Mission  # noqa: E402
 
 mission = Topic("mission", Mission)
 
+# Navigator outputs (fcu/navigation): orbit telemetry, geofence breaches.
+from fcu.msg.mission import GeofenceResult, OrbitStatus  # noqa: E402
+
+orbit_status = Topic("orbit_status", OrbitStatus)
+geofence_result = Topic("geofence_result", GeofenceResult)
+
 # Raw sensors: published by hil/sensors (built-in world) or hil/bridge (external simulator),
 # read by the estimator and the sensor telemetry streams.
 from fcu.msg.sensors import (  # noqa: E402

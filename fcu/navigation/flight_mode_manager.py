@@ -8,14 +8,24 @@ publishes its ``trajectory_setpoint`` (PX4 ``flight_mode_manager`` + the navigat
   mc_att_control / mc_rate_control do that; here the controllers only follow setpoints).
 * AUTO_TAKEOFF reports completion on ``mission_result`` (finished = True); the commander then
   switches to Hold, as PX4's navigator → commander path, and Hold keeps the takeoff point.
+* AUTO_MISSION flies the stored plan (:mod:`fcu.navigation.tasks.mission`): each new ``mission``
+  publication is checked for feasibility (:mod:`fcu.navigation.mission_feasibility`, PX4's
+  texts) and loaded; a changed current item (MISSION_SET_CURRENT) moves the mission there.
+  MISSION_START param1 (first item) and DO_SET_MISSION_CURRENT (ACK ACCEPTED / DENIED, as PX4's
+  navigator) set the current item. ``mission_result`` carries validity and progress (published
+  on change) for the commander and MISSION_CURRENT / MISSION_ITEM_REACHED; the mission's Return
+  item and DO_SET_HOME go to the commander as internal ``vehicle_command``.
+* ORBIT runs :class:`fcu.navigation.tasks.orbit.Orbit`; DO_ORBIT applies its parameters (the
+  commander switches the mode) and ``orbit_status`` is published while it runs.
 * The navigator part of NAV_TAKEOFF (param7 altitude, m AMSL), DO_REPOSITION (param5/6/7 lat,
   lon deg and alt m AMSL, NaN = keep) and DO_CHANGE_ALTITUDE (param1 alt m AMSL, NaN = keep:
   hold where the vehicle is at the new altitude; as PX4's navigator, only while armed) is read
   from ``vehicle_command`` here; the commander answers those commands (and switches to Hold).
 
 Reads vehicle_status, vehicle_local_position, home_position, vehicle_land_detected,
-manual_control_setpoint, vehicle_command. Publishes trajectory_setpoint,
+manual_control_setpoint, vehicle_command, mission. Publishes trajectory_setpoint,
 vehicle_attitude_setpoint (STAB only), vehicle_rates_setpoint (ACRO only), mission_result,
+orbit_status, vehicle_command (internal), vehicle_command_ack (DO_SET_MISSION_CURRENT),
 mavlink_log.
 """
 
@@ -26,11 +36,13 @@ import math
 from fcu.bus import Bus
 from fcu.geo import MapProjection
 from fcu.msg import topics as t
-from fcu.msg.commands import MavlinkLog
+from fcu.msg.commands import MavlinkLog, Severity, VehicleCmdResult, VehicleCommand, VehicleCommandAck
 from fcu.msg.estimate import VehicleLocalPosition
-from fcu.msg.mission import MissionResult
+from fcu.msg.mission import Mission, MissionResult
 from fcu.msg.offboard import TrajectorySetpoint, VehicleAttitudeSetpoint, VehicleRatesSetpoint
 from fcu.msg.status import NavState
+from fcu.navigation.geofence import Geofence
+from fcu.navigation.mission_feasibility import check_mission
 from fcu.navigation.tasks import (
     Acro,
     AutoLand,
@@ -45,11 +57,16 @@ from fcu.navigation.tasks import (
     TaskState,
 )
 from fcu.navigation.tasks.base import MPC_DEFAULTS
+from fcu.navigation.tasks.mission import AutoMission
+from fcu.navigation.tasks.orbit import Orbit
 from fcu.params import Parameters, UnknownParameter
 
 CMD_NAV_TAKEOFF = 22
+CMD_DO_ORBIT = 34
 CMD_DO_CHANGE_ALTITUDE = 186
 CMD_DO_REPOSITION = 192
+CMD_DO_SET_MISSION_CURRENT = 224
+CMD_MISSION_START = 300
 
 
 class FlightModeManager:
@@ -72,9 +89,13 @@ class FlightModeManager:
             NavState.AUTO_LAND: AutoLand(),
             NavState.AUTO_RTL: AutoRtl(),
             NavState.DESCEND: Descend(),
+            NavState.AUTO_MISSION: AutoMission(),
+            NavState.ORBIT: Orbit(),
         }
+        self.mission: AutoMission = self.tasks[NavState.AUTO_MISSION]  # type: ignore[assignment]
+        self.orbit: Orbit = self.tasks[NavState.ORBIT]  # type: ignore[assignment]
         self.active: FlightTask | None = None
-        self._active_key: tuple[int, bool] | None = None
+        self._active_key: tuple[int, bool, bool] | None = None
         self._status = bus.subscribe(t.vehicle_status)
         self._lpos = bus.subscribe(t.vehicle_local_position)
         self._home = bus.subscribe(t.home_position)
@@ -83,6 +104,15 @@ class FlightModeManager:
         self._cmd = bus.subscribe(t.vehicle_command)
         self._finished_sent = False
         self._pending_reposition: tuple[float, float, float, float] | None = None
+        self._pending_orbit: tuple[float, ...] | None = None
+        self._mission_sub = bus.subscribe(t.mission)
+        self._gpos = bus.subscribe(t.vehicle_global_position)
+        self._fence = Geofence()
+        self._plan: Mission | None = None
+        self._valid = False
+        self._instance = 0
+        self._feasibility_key: tuple = ()
+        self._result_key: tuple = ()
 
     def param(self, name: str) -> float | int:
         try:
@@ -107,6 +137,74 @@ class FlightModeManager:
             elif c.command == CMD_DO_CHANGE_ALTITUDE and lpos is not None and self._armed():
                 z = -(c.param1 - lpos.ref_alt) if math.isfinite(c.param1) and lpos.z_global else lpos.z
                 self._pending_reposition = (lpos.x, lpos.y, z, math.nan)
+            elif c.command == CMD_DO_ORBIT:
+                self._pending_orbit = (c.param1, c.param2, c.param3, c.param4, c.param5, c.param6, c.param7)
+            elif c.command == CMD_MISSION_START and math.isfinite(c.param1) and c.param1 >= 0:
+                self.mission.set_current(int(c.param1))
+            elif c.command == CMD_DO_SET_MISSION_CURRENT:
+                ok = self._valid and math.isfinite(c.param1) and c.param1 >= 0 and \
+                    self.mission.set_current(int(c.param1), reset_jumps=c.param2 > 0.5)
+                self._bus.publish(t.vehicle_command_ack, VehicleCommandAck(
+                    c.timestamp_us, c.command,
+                    int(VehicleCmdResult.ACCEPTED if ok else VehicleCmdResult.DENIED),
+                    target_system=c.source_system, target_component=c.source_component,
+                    from_external=c.from_external))
+
+    def _read_mission(self, now_us: int, state: TaskState) -> None:
+        """New plans and current-item changes; feasibility when the plan, home or landed change."""
+        plan = self._mission_sub.get() if self._mission_sub.updated() else None
+        if plan is not None:
+            old = self._plan
+            self._plan = plan
+            if old is None or old.mission_id != plan.mission_id or old.count != plan.count:
+                self.mission.load(plan.items, plan.mission_id, plan.current_seq)
+                self._instance += 1
+                self._feasibility_key = ()
+            elif plan.current_seq != self.mission.current:
+                self.mission.set_current(plan.current_seq)
+        plan = self._plan
+        if plan is None:
+            return
+        home = state.home
+        home_alt = home.alt if home is not None and home.valid_alt else math.nan
+        key = (plan.mission_id, plan.count, plan.geofence_id,
+               round(home_alt, 1) if math.isfinite(home_alt) else None, state.landed)
+        if key == self._feasibility_key:
+            return
+        first = not self._feasibility_key or self._feasibility_key[:3] != key[:3]
+        self._feasibility_key = key
+        fence = self._fence
+        fence.load(plan.fence)
+        g = self._gpos.get()
+        position = (g.lat, g.lon) if g is not None and g.lat_lon_valid else None
+        self._valid, texts = check_mission(plan.items, home_alt=home_alt, landed=state.landed,
+                                           position=position, param=self.param,
+                                           fence_check=None if fence.empty else
+                                           lambda lat, lon, alt: fence.inside(lat, lon))
+        if first and plan.count > 0:
+            for text in texts:
+                self._bus.publish(t.mavlink_log, MavlinkLog(now_us, text, Severity.CRITICAL))
+
+    def _publish_result(self, now_us: int, task: FlightTask | None) -> None:
+        m, plan = self.mission, self._plan
+        finished = task is not None and task.finished
+        key = (finished, self._valid, self._instance, len(m.items), m.current, m.reached, m.mission_id,
+               m.started, m.complete)
+        if key == self._result_key:
+            return
+        self._result_key = key
+        self._bus.publish(t.mission_result, MissionResult(
+            timestamp_us=now_us, finished=finished, valid=self._valid and plan is not None and plan.count > 0,
+            instance_count=self._instance, seq_total=len(m.items), seq_current=m.current,
+            seq_reached=m.reached,
+            mission_id=m.mission_id, started=m.started, complete=m.complete))
+
+    def _issue(self, now_us: int, command: int, params: tuple[float, ...]) -> None:
+        p = list(params) + [math.nan] * (7 - len(params))
+        sysid, compid = int(self.param("MAV_SYS_ID")), int(self.param("MAV_COMP_ID"))
+        self._bus.publish(t.vehicle_command, VehicleCommand(
+            now_us, command, *p, target_system=sysid, target_component=compid, source_system=sysid,
+            source_component=compid, from_external=False))
 
     def _armed(self) -> bool:
         status = self._status.get()
@@ -116,10 +214,8 @@ class FlightModeManager:
         status = self._status.get()
         lpos = self._lpos.get()
         self._read_commands(lpos)
-        if status is None or lpos is None:
+        if lpos is None:
             return
-        key = (status.nav_state, status.armed)
-        task = self.tasks.get(status.nav_state) if status.armed else None
         land = self._land.get()
         manual = self._manual.get()
         state = TaskState(
@@ -130,6 +226,14 @@ class FlightModeManager:
             manual=manual if manual is not None and manual.valid else None,
             ref_valid=lpos.z_global,
         )
+        self._read_mission(now_us, state)
+        if status is None:
+            self._publish_result(now_us, None)
+            return
+        # a failsafe Hold while already in Hold (e.g. a geofence breach during a reposition)
+        # holds where the vehicle is, as PX4's navigator re-activates its loiter
+        key = (status.nav_state, status.armed, status.failsafe and status.nav_state == NavState.AUTO_LOITER)
+        task = self.tasks.get(status.nav_state) if status.armed else None
         if key != self._active_key:
             previous = self.active
             self._active_key = key
@@ -142,11 +246,16 @@ class FlightModeManager:
                 if hold is not None and isinstance(task, AutoLoiter):
                     task.reposition(hold)
         if task is None:
+            self._pending_orbit = None
+            self._publish_result(now_us, None)
             return
         if self._pending_reposition is not None and isinstance(task, AutoLoiter):
             x, y, z, yaw = self._pending_reposition
             task.reposition((x, y, z), yaw)
         self._pending_reposition = None
+        if self._pending_orbit is not None and isinstance(task, Orbit):
+            task.apply_command(self._pending_orbit, state)
+            self._pending_orbit = None
         sp = task.update(now_us, state)
         bus = self._bus
         for text, sev in task.texts:
@@ -158,6 +267,9 @@ class FlightModeManager:
             bus.publish(t.vehicle_attitude_setpoint, sp)
         elif isinstance(sp, VehicleRatesSetpoint):
             bus.publish(t.vehicle_rates_setpoint, sp)
-        if task.finished and not self._finished_sent:
-            bus.publish(t.mission_result, MissionResult(timestamp_us=now_us, finished=True))
-            self._finished_sent = True
+        if task is self.orbit and task.status is not None:
+            bus.publish(t.orbit_status, task.status)
+        for command, params in self.mission.commands:
+            self._issue(now_us, command, params)
+        self.mission.commands.clear()
+        self._publish_result(now_us, task)

@@ -24,6 +24,30 @@ MANUAL_PARAMS = (
     param_float("MC_ACRO_SUPEXPOY", 0.7, 0.0, 0.95, "", "Acro mode yaw super expo factor"),
 )
 
+MISSION_PARAMS = (
+    param_int("MIS_TKO_LAND_REQ", 0, 0, 5, description="Mission takeoff/landing required",
+              values=((0, "No requirements"), (1, "Require a takeoff"), (2, "Require a landing"),
+                      (3, "Require a takeoff and a landing"),
+                      (4, "Require both a takeoff and a landing, or neither"),
+                      (5, "Same as previous when landed, in-air require landing only"))),
+    param_float("MIS_DIST_1WP", 10000.0, -1.0, 100000.0, "m",
+                "Maximal horizontal distance from Home to first waypoint"),
+    param_float("MIS_YAW_TMT", 10.0, -1.0, 60.0, "s", "Waypoint heading timeout"),
+    param_float("MIS_YAW_ERR", 12.0, 0.0, 90.0, "deg", "Max yaw error for waypoint heading acceptance"),
+    param_float("MC_ORBIT_RAD_MAX", 1000.0, 1.0, 10000.0, "m", "Maximum radius of orbit"),
+    param_int("MC_ORBIT_YAW_MOD", 0, 0, 4, description="Yaw behaviour during orbit flight",
+              values=((0, "Front to Circle Center"), (1, "Hold Initial Heading"), (2, "Uncontrolled"),
+                      (3, "Hold Front Tangent to Circle"), (4, "Manually (yaw stick) Controlled"))),
+    param_int("GF_ACTION", 2, 0, 5, description="Geofence violation action",
+              values=((0, "None"), (1, "Warning"), (2, "Hold mode"), (3, "Return mode"), (4, "Terminate"),
+                      (5, "Land mode"))),
+    param_int("GF_SOURCE", 0, 0, 1, description="Geofence source", values=((0, "GPOS"), (1, "GPS"))),
+    param_float("GF_MAX_HOR_DIST", 0.0, 0.0, 10000.0, "m", "Max horizontal distance from Home"),
+    param_float("GF_MAX_VER_DIST", 0.0, 0.0, 10000.0, "m", "Max vertical distance from Home"),
+)
+"""Navigator mission, orbit-task and geofence parameters (PX4 ``mission_params.yaml``,
+``flight_task_orbit_params.yaml``, ``geofence_params.yaml``)."""
+
 PARAMS = (
     param_float("MIS_TAKEOFF_ALT", 2.5, 0.0, None, "m", "Default take-off altitude"),
     param_float("NAV_ACC_RAD", 10.0, 0.05, 200.0, "m", "Acceptance Radius"),
@@ -62,4 +86,4 @@ PARAMS = (
             (90, "Only climb to RTL_DESCEND_ALT"),
         ),
     ),
-) + MANUAL_PARAMS
+) + MANUAL_PARAMS + MISSION_PARAMS

@@ -1,5 +1,5 @@
 """Nothing is advertised or ACCEPTED that does not work (issue 8, item 7), over a real MAVLink
-link in lockstep: no FTP capability bit; Orbit, Follow Target and Precision Land — whose flight
+link in lockstep: no FTP capability bit; Follow Target and Precision Land — whose flight
 tasks this emulator does not have — are refused as PX4 refuses a mode that cannot run, armed or
 not; DO_CHANGE_ALTITUDE is accepted and really flies to the new altitude in Hold."""
 
@@ -15,9 +15,7 @@ ACCEPTED, TEMPORARILY_REJECTED = 0, 1
 MAV_CMD_REQUEST_MESSAGE = 512
 MAV_CMD_NAV_TAKEOFF = 22
 MAV_CMD_NAV_PRECLAND = 23
-MAV_CMD_DO_ORBIT = 34
 MAV_CMD_DO_CHANGE_ALTITUDE = 186
-MAV_CMD_DO_SET_STANDARD_MODE = 262
 HOME_ALT = 488.0
 
 
@@ -39,12 +37,10 @@ def _take_off(s: Scenario) -> None:
 
 @pytest.mark.parametrize("armed", [False, True], ids=["disarmed", "in-flight"])
 @pytest.mark.parametrize("name,request_mode", [
-    ("Orbit", lambda s: s.command(MAV_CMD_DO_SET_STANDARD_MODE, 2.0)),
-    ("Orbit", lambda s: s.command(MAV_CMD_DO_ORBIT, 5.0, 2.0)),
     ("Follow Target", lambda s: s.set_mode(4, 8)),
     ("Precision Land", lambda s: s.set_mode(4, 9)),
     ("Precision Land", lambda s: s.command(MAV_CMD_NAV_PRECLAND)),
-], ids=["orbit-standard-mode", "do-orbit", "follow-target", "precland-mode",
+], ids=["follow-target", "precland-mode",
         "nav-precland"])
 def test_modes_without_a_flight_task_are_refused(scenario, armed, name, request_mode):
     s = scenario

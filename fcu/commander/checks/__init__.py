@@ -17,6 +17,7 @@ from fcu.commander.checks.battery import BatteryCheck
 from fcu.commander.checks.datalink import DataLinkCheck
 from fcu.commander.checks.estimate import EstimateCheck
 from fcu.commander.checks.manual_control import ManualControlCheck
+from fcu.commander.checks.mission import GeofenceCheck, MissionCheck
 from fcu.commander.checks.mode import ModeCheck
 from fcu.commander.checks.offboard import OffboardCheck
 from fcu.commander.checks.outputs import OutputCheck
@@ -31,6 +32,8 @@ def default_checks() -> list[HealthCheck]:
         BatteryCheck(),
         ArmPermissionCheck(),
         OutputCheck(),
+        MissionCheck(),
+        GeofenceCheck(),
         ModeCheck(),
     ]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 from fcu.commander.flags import FailsafeFlags
 from fcu.msg.commands import Severity
@@ -62,6 +62,10 @@ class CheckInputs:
     gcs_connection_lost: bool = False
     doc_stream: StreamMonitor | None = None
     """Doc-strict setpoint stream timing (None = firmware behaviour)."""
+    mission_result: Any = None
+    """The navigator's latest ``mission_result`` (:class:`fcu.msg.mission.MissionResult`)."""
+    geofence_result: Any = None
+    """The navigator's latest ``geofence_result`` (:class:`fcu.msg.mission.GeofenceResult`)."""
     output_reasons: tuple[str, ...] = ()
     """Why a real actuator output is not ready (``output_prearm_status``; empty = ready)."""
 

@@ -47,6 +47,11 @@ MPC_DEFAULTS: dict[str, float] = {
     "MC_ACRO_EXPO_Y": 0.69,
     "MC_ACRO_SUPEXPO": 0.7,
     "MC_ACRO_SUPEXPOY": 0.7,
+    "MPC_YAWRAUTO_MAX": 60.0,
+    "MC_ORBIT_RAD_MAX": 1000.0,
+    "MC_ORBIT_YAW_MOD": 0,
+    "MIS_DIST_1WP": 10000.0,
+    "MIS_TKO_LAND_REQ": 0,
 }
 """Fallbacks for controller parameters when a store lacks them (unit tests with a bare lookup)."""
 

@@ -177,4 +177,4 @@ def test_ack_count_and_current_carry_px4_crc_in_extension_fields():
     proto.update(4000)
     (cur,) = [m for m in a.received() if m.get_type() == "MISSION_CURRENT"]
     buf = bytes(cur.get_msgbuf())
-    assert struct.unpack_from("<HHBBIII", buf[10:10 + buf[1]] + bytes(20)) == (0, 1, 1, 2, crc, 0, 0)
+    assert struct.unpack_from("<HHBBIII", buf[10:10 + buf[1]] + bytes(20)) == (0, 1, 2, 2, crc, 0, 0)
