@@ -29,8 +29,11 @@ from pathlib import Path
 
 from drivers.rc.base import RcInputModule
 from fcu.bus import Bus
+from fcu.logger import Logger
 from fcu.mavlink.endpoint import MavlinkEndpoint
+from fcu.mavlink.ftp import MavlinkFtp
 from fcu.mavlink.link import MavlinkLink
+from fcu.mavlink.log_handler import MavlinkLogHandler
 from fcu.mavlink.mission_protocol import MavlinkMissionProtocol
 from fcu.mavlink.signing import KEY_FILE, timestamp_of_unix
 from fcu.msg import ActuatorMotors, VehicleLocalPosition, VehicleStatus
@@ -72,6 +75,8 @@ class VehicleConfig:
         vehicle: the vehicle model's registry name or ``module:Class`` path
             (:mod:`hil.vehicles.registry`); None = the airframe's ``set PX4_SIM_MODEL``, else
             ``sihsim_quadx``.
+        log_dir: the run directory: ULog logs in ``log_dir/log`` (SDLOG_MODE), served by MAVLink
+            log download, and the MAVLink FTP root; None = no logger, log download or FTP.
     """
 
     airframe: int = 4001
@@ -82,6 +87,7 @@ class VehicleConfig:
     param_file: Path | None = None
     mission_file: Path | None = None
     vehicle: str | None = None
+    log_dir: Path | None = None
 
 
 def vehicle_name(config: VehicleConfig) -> str:
@@ -219,6 +225,14 @@ class SimulatedVehicle:
         self.rc_update = RcUpdateModule(bus, params, rate_hz=RC_INPUT_RATE_HZ)
         self.manual_control = ManualControlModule(bus, params)
         self.mission = MavlinkMissionProtocol(self.mavlink.receiver, mission_file=self.config.mission_file)
+        self.logger = self.log_handler = self.ftp = None
+        if self.config.log_dir is not None:
+            run_dir = Path(self.config.log_dir)
+            self.logger = Logger(bus, params, run_dir, utc_clock=time.time)
+            self.log_handler = MavlinkLogHandler(self.mavlink.receiver, run_dir)
+            self.ftp = MavlinkFtp(self.mavlink.receiver, run_dir,
+                                  (self.mavlink.receiver.encoder, self.mavlink.streamer.encoder))
+        log_modules = [m for m in (self.log_handler, self.ftp, self.logger) if m is not None]
 
         self.scheduler = Scheduler(clock, tick_hz=float(params["IMU_GYRO_RATEMAX"]))
         receiver, streamer = self.mavlink.modules
@@ -226,7 +240,7 @@ class SimulatedVehicle:
                        *self.world.sense_modules, *self.apps.values(),
                        *([self.output] if self.output else []), *self.world.act_modules,
                        *([self.esc_log] if self.esc_log else []),
-                       *extra_modules, streamer,
+                       *extra_modules, *log_modules, streamer,
                        *([self.param_autosave] if self.param_autosave else [])):
             self.scheduler.add(module)
 
@@ -274,6 +288,7 @@ class SimulatedVehicle:
         if self.param_autosave is not None:
             steps.append(self.param_autosave.close)
         steps.extend(rc.receiver.close for rc in self.rc_inputs)
+        steps.extend(m.close for m in (self.logger, self.log_handler, self.ftp) if m is not None)
         steps += [self.world.close, self.mavlink.close]
         first: BaseException | None = None
         for step in steps:

@@ -208,6 +208,8 @@ class StreamEncoder:
         self.params = params
         self._param_gen = -1
         self.mav_type = 2
+        self.extra_capabilities = 0
+        """MAV_PROTOCOL_CAPABILITY bits of servers attached to the endpoint (FTP: fcu.mavlink.ftp)."""
         self._methods: dict[str, Callable[[int], bytes | None]] = {
             s.name: getattr(self, s.encoder) for s in STREAMS.values()}
         self._methods["HEARTBEAT"] = self.heartbeat
@@ -607,15 +609,17 @@ class StreamEncoder:
     # --- on request only ------------------------------------------------------------------
 
     def autopilot_version(self, sysid: int) -> bytes:
-        """AUTOPILOT_VERSION as PX4 v1.15.0 (release) with PX4's capability set, less FTP: no
-        MAVLink FTP server answers here, and QGC/MAVSDK would wait on one that is advertised."""
+        """AUTOPILOT_VERSION as PX4 v1.15.0 (release) with PX4's capability set; FTP only when a
+        MAVLink FTP server is attached (``extra_capabilities``, set by :class:`fcu.mavlink.ftp.MavlinkFtp`):
+        QGC/MAVSDK would wait on one that is advertised and does not answer."""
         caps = (M.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | M.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
                 | M.MAV_PROTOCOL_CAPABILITY_MISSION_INT | M.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
                 | M.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
                 | M.MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET
                 | M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
                 | M.MAV_PROTOCOL_CAPABILITY_FLIGHT_TERMINATION | M.MAV_PROTOCOL_CAPABILITY_MAVLINK2
-                | M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE | M.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY)
+                | M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE | M.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
+                | self.extra_capabilities)
         git = tuple(b"fcuemu00")
         return _AUTOPILOT_VERSION.pack(caps, UID_BASE + sysid - 1, FLIGHT_SW_VERSION, FLIGHT_SW_VERSION,
                                        0, 0, 0, 0, *git, *git, *(0,) * 8, *(0,) * 18)

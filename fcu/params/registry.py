@@ -23,6 +23,7 @@ PARAM_MODULES: tuple[str, ...] = (
     "fcu.rc.params",
     "fcu.output.params",
     "fcu.dds.params",
+    "fcu.logger.params",
 )
 
 

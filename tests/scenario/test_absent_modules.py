@@ -1,5 +1,5 @@
 """Nothing is advertised or ACCEPTED that does not work (issue 8, item 7), over a real MAVLink
-link in lockstep: no FTP capability bit; Follow Target and Precision Land — whose flight
+link in lockstep: FTP only where it answers; Follow Target and Precision Land — whose flight
 tasks this emulator does not have — are refused as PX4 refuses a mode that cannot run, armed or
 not; DO_CHANGE_ALTITUDE is accepted and really flies to the new altitude in Hold."""
 
@@ -9,6 +9,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink2
 
 from fcu.msg import NavState
+from hil.runner import VehicleConfig
 from tests.scenario.harness import Scenario
 
 ACCEPTED, TEMPORARILY_REJECTED = 0, 1
@@ -19,13 +20,32 @@ MAV_CMD_DO_CHANGE_ALTITUDE = 186
 HOME_ALT = 488.0
 
 
-def test_autopilot_version_does_not_advertise_ftp(scenario):
-    s = scenario
+def _autopilot_version(s: Scenario):
     assert [a.result for a in s.command(MAV_CMD_REQUEST_MESSAGE, 148)] == [ACCEPTED]
     s.run(0.1)
     (av,) = s.client.of_type("AUTOPILOT_VERSION")
-    assert not av.capabilities & mavlink2.MAV_PROTOCOL_CAPABILITY_FTP
     assert av.capabilities & mavlink2.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+    return av
+
+
+def test_autopilot_version_advertises_ftp_and_the_ftp_server_answers(tmp_path):
+    s = Scenario(VehicleConfig(log_dir=tmp_path))
+    try:
+        assert _autopilot_version(s).capabilities & mavlink2.MAV_PROTOCOL_CAPABILITY_FTP
+        (tmp_path / "hello.txt").write_text("hi")
+        list_dir = (bytes((0, 0, 0, 3, 1, 0, 0, 0, 0, 0, 0, 0)) + b"/").ljust(251, b"\0")  # ListDirectory "/"
+        s.send(s.client.mav.file_transfer_protocol_encode(0, 1, 1, list_dir))
+        s.run(0.05)
+        (reply,) = s.client.of_type("FILE_TRANSFER_PROTOCOL")
+        payload = bytes(reply.payload)
+        assert payload[3] == 128 and payload[5] == 3  # ACK of ListDirectory
+        assert b"Fhello.txt\t2\x00" in payload[12:12 + payload[4]]
+    finally:
+        s.close()
+
+
+def test_without_an_ftp_server_ftp_is_not_advertised(scenario):
+    assert not _autopilot_version(scenario).capabilities & mavlink2.MAV_PROTOCOL_CAPABILITY_FTP
 
 
 def _take_off(s: Scenario) -> None:
