@@ -17,6 +17,7 @@ import math
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -102,13 +103,14 @@ class Gcs:
         p = list(params) + [math.nan] * (7 - len(params))
         self.send(self.mav.command_long_encode(1, 1, cmd, 0, *p))
 
-    def wait(self, what: str, predicate, timeout: float, procs=()) -> None:
+    def wait(self, what: str, predicate, timeout: float, procs=(), outputs=()) -> None:
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             self.poll()
             for p in procs:
                 if p.poll() is not None:
-                    pytest.fail(f"a process exited while waiting for {what}")
+                    tails = "\n".join("".join(lines[-15:]) for lines in outputs)
+                    pytest.fail(f"a process exited ({p.returncode}) while waiting for {what}:\n{tails}")
             if predicate():
                 return
         ext = self.latest.get("EXTENDED_SYS_STATE")
@@ -135,9 +137,7 @@ def rotorpy_up(lines: list[str]) -> tuple[float, float]:
     return math.nan, math.nan
 
 
-def test_rotorpy_takeoff_hover_land(tmp_path) -> None:
-    import threading
-
+def test_rotorpy_takeoff_hover_land() -> None:
     sim_port = free_port()
     gcs = Gcs()
     rotorpy = popen([sys.executable, "-u", "-c", ROTORPY_SIM, str(sim_port), "120", "0.0025"], cwd=ROOT,
@@ -159,9 +159,9 @@ def test_rotorpy_takeoff_hover_land(tmp_path) -> None:
                     cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         emu_lines: list[str] = []
         threading.Thread(target=lambda: emu_lines.extend(iter(emu.stdout.readline, "")), daemon=True).start()
-        procs = (rotorpy, emu)
+        procs, outs = (rotorpy, emu), (emu_lines, rp_lines)
         t_start = time.monotonic()
-        gcs.wait("the emulator's telemetry", lambda: "LOCAL_POSITION_NED" in gcs.latest, 60, procs)
+        gcs.wait("the emulator's telemetry", lambda: "LOCAL_POSITION_NED" in gcs.latest, 60, procs, outs)
         deadline = time.monotonic() + 60
         while not gcs.armed:  # arming is refused until the estimate has settled
             assert time.monotonic() < deadline, f"could not arm: {gcs.texts[-8:]}"
@@ -171,7 +171,7 @@ def test_rotorpy_takeoff_hover_land(tmp_path) -> None:
                 gcs.poll()
         assert any("Estimation: ground truth (HIL_STATE_QUATERNION" in line for line in emu_lines), emu_lines
         gcs.command(22, math.nan, 0, 0, math.nan, math.nan, math.nan, math.nan)
-        gcs.wait("3 m", lambda: gcs.up_m > 2.85, 120, procs)
+        gcs.wait("3 m", lambda: gcs.up_m > 2.85, 120, procs, outs)
         # hover: RotorPy's own altitude and the emulator's agree, and it holds 3 m
         hover: list[tuple[float, float]] = []
         t_hover = time.monotonic()
@@ -179,21 +179,19 @@ def test_rotorpy_takeoff_hover_land(tmp_path) -> None:
             gcs.poll()
             hover.append((gcs.up_m, rotorpy_up(rp_lines)[1]))
             time.sleep(0.05)
-        emu_up = [e for e, _ in hover[len(hover) // 2:]]
+        settled = hover[len(hover) // 2:]
+        emu_up = [e for e, _ in settled]
         assert all(2.6 < e < 3.4 for e in emu_up), emu_up
+        assert max(abs(e - r) for e, r in settled) < 0.2, settled  # both sides' altitude agree
         t_rp, up_rp = rotorpy_up(rp_lines)
-        gcs.poll()
-        assert abs(gcs.up_m - up_rp) < 0.25, (gcs.up_m, up_rp, t_rp)
         print(f"hover: emulator {min(emu_up):.3f}..{max(emu_up):.3f} m, RotorPy {up_rp:.3f} m "
               f"at t={t_rp:.2f} s, {time.monotonic() - t_start:.1f} s wall since start")
         gcs.command(21)  # MAV_CMD_NAV_LAND
         gcs.wait("landing", lambda: gcs.up_m < 0.15 and
-                 getattr(gcs.latest.get("EXTENDED_SYS_STATE"), "landed_state", 0) == 1, 120, procs)
+                 getattr(gcs.latest.get("EXTENDED_SYS_STATE"), "landed_state", 0) == 1, 120, procs, outs)
         assert abs(rotorpy_up(rp_lines)[1]) < 0.15
         gcs.command(400, 0.0)
-        gcs.wait("disarm", lambda: not gcs.armed, 20, procs)
-        print(f"hover: emulator {min(emu_up):.3f}..{max(emu_up):.3f} m, RotorPy {up_rp:.3f} m "
-              f"at t={t_rp:.2f} s")
+        gcs.wait("disarm", lambda: not gcs.armed, 20, procs, outs)
         print("".join(emu_lines[-20:]))
     finally:
         for p in (emu, rotorpy):
