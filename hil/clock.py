@@ -45,16 +45,27 @@ class RealTimeClock:
 
     Args:
         speed: simulated seconds per wall second, > 0.
-        spin_us: how long before a deadline to stop sleeping and spin (wall µs).
+        spin_us: how long before a deadline to stop sleeping and spin (wall µs); None
+            (default) = adaptive: the margin follows the 90th percentile of how late this
+            machine's sleeps return (last 256 sleeps, re-evaluated every 64, +15 µs, within
+            SPIN_MIN_US..SPIN_MAX_US), so an idle loop spins only as long as it must. The
+            process's timer slack is set to 1 ns (``PR_SET_TIMERSLACK``) either way, which
+            makes sleeps return closer to the time asked.
     """
 
     is_lockstep = False
+    SPIN_MIN_US = 20
+    SPIN_MAX_US = 200
 
-    def __init__(self, speed: float = 1.0, spin_us: int = 200) -> None:
+    def __init__(self, speed: float = 1.0, spin_us: int | None = None) -> None:
         if not speed > 0:
             raise ValueError(f"speed must be > 0, not {speed}")
         self.speed = speed
-        self.spin_ns = spin_us * 1000
+        self.adaptive = spin_us is None
+        self.spin_ns = (self.SPIN_MAX_US if spin_us is None else spin_us) * 1000
+        self._late: list[int] = []
+        self._n = 0
+        _set_timer_slack_ns(1)
         self._t0_ns = time.monotonic_ns()
 
     def now_us(self) -> int:
@@ -66,11 +77,38 @@ class RealTimeClock:
 
     def sleep_until_us(self, deadline_us: int) -> None:
         target = self.wall_ns_of(deadline_us)
-        remaining = target - time.monotonic_ns()
+        mono = time.monotonic_ns
+        remaining = target - mono()
         if remaining > self.spin_ns:
-            time.sleep((remaining - self.spin_ns) / 1e9)
-        while time.monotonic_ns() < target:
+            wake = target - self.spin_ns
+            time.sleep((wake - mono()) / 1e9)
+            if self.adaptive:
+                self._record(mono() - wake)
+        while mono() < target:
             pass
+
+    def _record(self, late_ns: int) -> None:
+        late = self._late
+        if len(late) < 256:
+            late.append(late_ns)
+        else:
+            late[self._n & 255] = late_ns
+        self._n += 1
+        if self._n & 63 == 0:
+            p90 = sorted(late)[(len(late) * 9) // 10] // 1000 + 15
+            self.spin_ns = 1000 * (self.SPIN_MIN_US if p90 < self.SPIN_MIN_US else
+                                   self.SPIN_MAX_US if p90 > self.SPIN_MAX_US else p90)
+
+
+def _set_timer_slack_ns(ns: int) -> None:
+    """``prctl(PR_SET_TIMERSLACK, ns)`` for the calling thread (Linux; silently skipped
+    elsewhere): the kernel's default 50 µs slack makes every sleep return up to 50 µs late."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(29, ctypes.c_ulong(ns), 0, 0, 0)
+    except (OSError, AttributeError):
+        pass
 
 
 class LockstepClock:
