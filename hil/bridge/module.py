@@ -140,13 +140,14 @@ class SimulatorSense:
             self._generation = link.connection_generation
             self.decoder.reset()
         pubs, handlers, seen = self._pubs, self._handlers, self.seen
+        lockstep = link.lockstep
         for m, sample_us in link.take_inbox():
             kind = m.get_type()
             seen.add(kind)
             handler = handlers.get(kind)
             if handler is None:
                 continue
-            if sample_us > now_us:
+            if sample_us > now_us or not lockstep:  # real time: the simulator's clock is not ours
                 sample_us = now_us
             for name, msg in handler(m, now_us, sample_us):
                 pubs[name].publish(msg)
