@@ -97,10 +97,11 @@ def test_readme_vehicle_commands_run(installed, tmp_path):
     that would fly forever on the SITL ports get ``--lockstep --duration 1 --no-sitl-links`` so
     they end (and never clash with other tests)."""
     for argv in readme_vehicle_commands():
-        bounded = argv if argv[-1] == "list" else [*argv, "--lockstep", "--duration", "1", "--no-sitl-links"]
+        picks = argv[-2:-1] == ["--vehicle"] and argv[-1] != "list"
+        bounded = [*argv, "--lockstep", "--duration", "1", "--no-sitl-links"] if picks else argv
         done = run([str(FCU_EMU), *bounded[1:]], installed, tmp_path)
         assert done.returncode == 0, f"{argv}: {done.stdout}{done.stderr}"
-        if argv[-1] != "list":
+        if picks:
             banner = done.stdout.splitlines()[0]
             assert banner.startswith("fcu-emu sim: PX4 airframe 4001, ")
             assert f", vehicle {argv[-1]}, simulated dynamics, lockstep" in banner
