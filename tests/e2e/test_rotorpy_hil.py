@@ -7,8 +7,9 @@ no GPS, mag or baro, so the emulator flies on ground truth) and, in lockstep, wa
 for HIL_ACTUATOR_CONTROLS, taking ``controls[0:4] × rotor_speed_max`` as rotor speeds. Its
 ``px4_sihsim_quadx_params`` preset matches PX4 airframe 10040 (1 kg, thrust 5·c² N per rotor, so
 THR_MDL_FAC 1 and a relative hover thrust of 0.49). The simulator runs unmodified in its own
-process; this test is the companion computer (pymavlink over UDP) and compares RotorPy's own
-altitude with the emulator's LOCAL_POSITION_NED.
+process, stepping 4 ms (PX4 SITL's 250 Hz IMU rate, so 1 or 2 emulator ticks of 2.5 ms per step);
+this test is the companion computer (pymavlink over UDP) and compares RotorPy's own altitude
+with the emulator's LOCAL_POSITION_NED.
 """
 
 from __future__ import annotations
@@ -140,7 +141,7 @@ def rotorpy_up(lines: list[str]) -> tuple[float, float]:
 def test_rotorpy_takeoff_hover_land() -> None:
     sim_port = free_port()
     gcs = Gcs()
-    rotorpy = popen([sys.executable, "-u", "-c", ROTORPY_SIM, str(sim_port), "120", "0.0025"], cwd=ROOT,
+    rotorpy = popen([sys.executable, "-u", "-c", ROTORPY_SIM, str(sim_port), "120", "0.004"], cwd=ROOT,
                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rp_lines: list[str] = []
     threading.Thread(target=lambda: rp_lines.extend(iter(rotorpy.stdout.readline, "")), daemon=True).start()
