@@ -92,7 +92,7 @@ class SimulatorLink:
     Attributes:
         lockstep, timeout_s: from the URL.
         connection_generation: changes whenever a new simulator connection began (the sense
-            module then forgets the old one's reference position).
+            module then forgets the old one's last samples).
         started: a HIL_SENSOR has set the time at least once.
         lost: the simulator stopped sending (set by the clock or the sense module, cleared by
             the next HIL_SENSOR).

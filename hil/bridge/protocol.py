@@ -32,7 +32,8 @@ time_usec → time_utc_usec (PX4 does the same); s_variance 0.25 m/s as PX4.
 
 **HIL_STATE_QUATERNION (115)** → the ``*_groundtruth`` topics: ``attitude_quaternion`` (w, x, y,
 z: body FRD → NED), lat/lon degE7, alt mm, vx/vy/vz cm/s NED. The local frame is NED around the
-first position received (PX4's ``_global_local_proj_ref``), z = alt0 − alt; ax/ay/az m/s² NED
+first position received since start (PX4's ``_global_local_proj_ref``, kept across reconnects),
+z = alt0 − alt; ax/ay/az m/s² NED
 are the kinematic acceleration R(q)·f_FRD + (0, 0, g) from the latest accelerometer sample (the
 message's xacc/yacc/zacc mG are not used: PX4 copies them unscaled into the NED fields).
 dist_bottom = −z (the ground is at the first position's altitude).
@@ -157,8 +158,8 @@ class Decoder:
         self.rejected[what] = self.rejected.get(what, 0) + 1
 
     def reset(self) -> None:
-        """Forget the connection's state (a new simulator: new reference position)."""
-        self._ref = None
+        """Forget the last connection's samples. The local frame's reference stays, as PX4
+        initialises its ``_global_local_proj_ref`` once per boot."""
         self.last_accel_frd = self.last_gyro_frd = None
         self._last_gyro_us = None
 
