@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import errno
+import os
 import signal
 import sys
 import time
@@ -201,6 +202,13 @@ def run_sim(args: argparse.Namespace) -> int:
         return 0
     if getattr(args, "vehicle", None) and getattr(args, "no_sim", False):
         _say("fcu-emu: --no-sim runs the bench vehicle; it cannot be combined with --vehicle", sys.stderr)
+        return 2
+    if args.cpu and max(args.cpu) >= (os.cpu_count() or 1):
+        _say(f"fcu-emu: --cpu {max(args.cpu)}: this machine has CPUs 0..{(os.cpu_count() or 1) - 1}",
+             sys.stderr)
+        return 2
+    if args.rt_priority is not None and not 1 <= args.rt_priority <= 99:
+        _say("fcu-emu: --rt-priority must be 1..99", sys.stderr)
         return 2
     # First of all: from here on every terminating signal disarms whatever output is open.
     reset_shutdown()

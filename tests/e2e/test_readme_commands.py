@@ -12,7 +12,9 @@ Synopsis lines with ``[optional]`` parts or ``[options]`` are not commands and a
 Devices are replaced by what this machine has, and nothing else is changed: a serial or RC
 device → one end of a pty pair; ``pwm+sysfs`` → a temp dir shaped like /sys/class/pwm
 (``root=``); ``dronecan+socketcan://can0`` → python-can's virtual bus (no SocketCAN in this
-kernel); file arguments of ``fcu-emu params`` → temp files. ``sim``/``bench`` runs get
+kernel); file arguments of ``fcu-emu params`` → temp files; a ``--config FILE.toml`` → a copy
+with the same substitutions and its state paths in the temp dir; ``fcu-emu service`` → its
+``--root`` in the temp dir (it never writes /etc). ``sim``/``bench`` runs get
 ``--duration`` and, unless the command sets its own links, a private ``--instance`` so they
 cannot collide with other tests' ports. Hardware that cannot be faked (an I2C bus, a pigpio
 daemon) must fail on the hardware, with the device named — never on the URL or an option.
@@ -46,6 +48,8 @@ BENCH_QUICK: dict[str, list[str]] = {
     "bench_can.py": ["--seconds", "0.2"],
     "bench_rc.py": ["--frames", "500", "--repeats", "1"],
     "bench_hil.py": ["--seconds", "1", "--runs", "1"],
+    "bench_modules.py": ["--seconds", "0.5"],
+    "soak.py": ["--quick"],
 }
 """Small sizes per benchmark script; a script the README lists must have an entry here."""
 
@@ -55,7 +59,7 @@ HARDWARE_ONLY = {
 }
 """URL prefix → what the error must name when the hardware is absent."""
 
-SUBCOMMANDS = ("sim", "bench", "params")
+SUBCOMMANDS = ("sim", "bench", "params", "service")
 _FENCE = re.compile(r"```[a-z]*\n(.*?)```", re.S)
 _INLINE = re.compile(r"`([^`\n]+)`")
 _OPTION_EXAMPLE = re.compile(r"^--(mavlink|output|rc) '[^']+'$")
@@ -127,9 +131,48 @@ class Devices:
             out.append(arg)
         return out
 
+    def config_copy(self, path: Path) -> Path:
+        """A copy of a --config TOML with devices substituted, paths made absolute against the
+        original's directory and the run's state (parameters, missions, logs) in the temp dir."""
+        import tomllib
+
+        src = (ROOT / path) if not path.is_absolute() else path
+        table = tomllib.loads(src.read_text())
+        state = {"param-file", "param_file", "mission-file", "mission_file", "log-dir", "log_dir"}
+        lines = []
+        for key, value in table.items():
+            if key == "param" and isinstance(value, dict):
+                continue  # a table: written last
+            if key in state:
+                value = str(self.tmp / "state" / Path(str(value)).name)
+            elif key in ("params-file", "params_file"):
+                items = value if isinstance(value, list) else [value]
+                value = [str((src.parent / v).resolve()) for v in items]
+            elif isinstance(value, list):
+                value = self.substitute([str(v) for v in value])
+            elif isinstance(value, str):
+                value = self.substitute([value])[0]
+            lines.append(f"{key} = {_toml(value)}")
+        if isinstance(table.get("param"), dict):
+            lines.append("[param]")
+            lines += [f"{k} = {_toml(v)}" for k, v in table["param"].items()]
+        out = self.tmp / src.name
+        out.write_text("\n".join(lines) + "\n")
+        return out
+
     def close(self) -> None:
         for fd in self._fds:
             os.close(fd)
+
+
+def _toml(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return '"' + str(value).replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def prepare(argv: list[str], devices: Devices, index: int) -> list[str]:
@@ -138,6 +181,14 @@ def prepare(argv: list[str], devices: Devices, index: int) -> list[str]:
         assert script in BENCH_QUICK, f"add quick arguments for {script} to BENCH_QUICK"
         return [sys.executable, str(ROOT / argv[0]), *argv[1:], *BENCH_QUICK[script]]
     args = devices.substitute(argv[1:])
+    if "--config" in args and args[0] in ("sim", "bench"):
+        i = args.index("--config") + 1
+        args[i] = str(devices.config_copy(Path(args[i])))
+    if args[0] == "service":
+        if "--root" in args:
+            args[args.index("--root") + 1] = str(devices.tmp / "root")
+        else:
+            args += ["--root", str(devices.tmp / "root")]
     if args[0] in ("sim", "bench"):
         if "--duration" not in args:
             args += ["--duration", "0.3"]
