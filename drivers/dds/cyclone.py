@@ -51,12 +51,14 @@ log = logging.getLogger("drivers.dds")
 
 def loopback_config(max_participants: int = 16) -> str:
     """Cyclone XML that keeps discovery and data on the loopback interface: ``lo`` only, no
-    multicast, unicast SPDP to 127.0.0.1 for participant indices 0..``max_participants``."""
+    multicast, unicast SPDP to 127.0.0.1 for participant indices 0..``max_participants``, sent
+    every second (Cyclone's default 30 s would leave a peer that started first unseen for up to
+    30 s: without multicast, its first announcements went to ports nobody listened on yet)."""
     return (
         "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
         "<NetworkInterface name=\"lo\"/></Interfaces>"
         "<AllowMulticast>false</AllowMulticast></General>"
-        "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+        "<Discovery><ParticipantIndex>auto</ParticipantIndex><SPDPInterval>1s</SPDPInterval>"
         f"<MaxAutoParticipantIndex>{max_participants}</MaxAutoParticipantIndex>"
         "<Peers><Peer Address=\"127.0.0.1\"/></Peers></Discovery>"
         "</Domain></CycloneDDS>"

@@ -1,0 +1,147 @@
+"""ROS 2 without ROS, end to end: ``fcu-emu sim --dds`` / ``--zenoh`` as a real process and a
+separate client process playing px4_ros_com's ``offboard_control`` (tests/dds/ros_client.py
+on Cyclone DDS with rclcpp's default QoS; tests/dds/zenoh_client.py with rmw_zenoh keys).
+
+Real time: generous timeouts, the assertions are on outcomes (mode, arming, altitude, the
+failsafe), not on speed. Every test uses its own DDS domain / TCP port, and discovery stays on
+the loopback interface.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+from tests.e2e.conftest import ROOT, start_sim, stop_sim
+
+pytest.importorskip("cyclonedds")
+pytestmark = pytest.mark.e2e
+
+SIH = ("--airframe", "10040", "--no-sitl-links")
+
+
+def _domain() -> int:
+    return 100 + (os.getpid() * 7 + int(time.time() * 1000)) % 100
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _client(module: str, *args: str, timeout: float = 90.0) -> dict:
+    out = subprocess.run([sys.executable, "-m", module, *args], cwd=ROOT, capture_output=True, text=True,
+                         timeout=timeout, env=dict(os.environ, PYTHONUNBUFFERED="1"))
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _wait_banner(proc: subprocess.Popen, timeout: float = 30.0) -> list[str]:
+    """Read fcu-emu's start banner up to its ROS 2 line (the transports are open then)."""
+    lines: list[str] = []
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        lines.append(line)
+        if line.startswith("  ROS 2"):
+            return lines
+    pytest.fail("fcu-emu did not start its ROS 2 transport:\n" + "".join(lines))
+
+
+def _run(sim_args: tuple[str, ...], module: str, *client_args: str) -> tuple[dict, str]:
+    proc = start_sim(*SIH, *sim_args, "--duration", "120")
+    banner: list[str] = []
+    try:
+        banner = _wait_banner(proc)
+        seen = _client(module, *client_args)
+    finally:
+        out = stop_sim(proc)
+    out = "".join(banner) + out
+    print(out)
+    return seen, out
+
+
+def test_offboard_control_cpp_over_dds_climbs_then_offboard_loss_fails_safe() -> None:
+    domain = _domain()
+    seen, out = _run(("--dds", f"domain={domain}"), "tests.dds.ros_client", "position",
+                     "--domain", str(domain))
+    assert f"ROS 2   DDS domain {domain}, topics rt/fmu/{{in,out}}/* (loopback only)" in out
+    assert seen["offboard_armed"], seen          # /fmu/out/vehicle_status: OFFBOARD and armed
+    assert seen["max_climb"] >= 4.5, seen         # climbed to the 5 m setpoint
+    assert seen["acks"][:2] == [[176, 0], [400, 0]], seen  # DO_SET_MODE, ARM accepted
+    # stopping offboard_control_mode: COM_OF_LOSS_T (1 s) later the failsafe, COM_OBL_RC_ACT 0
+    # → Position (as the MAVLink stream stop does, tests/dds/test_bridge_lockstep.py)
+    assert seen["after_loss"] == {"nav_state": 2, "failsafe": True, "armed": True}, seen
+    assert 0.9 <= seen["loss_after_s"] <= 2.0, seen
+
+
+def test_attitude_setpoint_over_dds() -> None:
+    domain = _domain()
+    seen, _ = _run(("--dds", f"domain={domain}"), "tests.dds.ros_client", "attitude", "--domain", str(domain))
+    assert seen["offboard_armed"] and seen["max_climb"] >= 1.0, seen
+
+
+def test_actuator_motors_direct_control_over_dds() -> None:
+    domain = _domain()
+    seen, _ = _run(("--dds", f"domain={domain}"), "tests.dds.ros_client", "actuators",
+                   "--domain", str(domain))
+    assert seen["offboard_armed"] and seen["max_climb"] >= 1.0, seen
+
+
+def test_namespace_from_instance_as_px4_sitl() -> None:
+    """--instance 1 → namespace px4_1 (rt/px4_1/fmu/...), MAV_SYS_ID 2: the client addresses
+    target_system 1, so its commands are not for this vehicle (PX4: ignored)."""
+    domain = _domain()
+    seen, out = _run(("--dds", f"domain={domain}", "--instance", "1"), "tests.dds.ros_client", "position",
+                     "--domain", str(domain), "--namespace", "px4_1", "--timeout", "4")
+    assert "rt/px4_1/fmu/{in,out}/*" in out
+    assert not seen["offboard_armed"] and seen["acks"] == [], seen
+
+
+def test_writer_of_another_type_on_a_served_topic_is_ignored_and_reported() -> None:
+    from cyclonedds.domain import Domain, DomainParticipant
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.topic import Topic
+
+    from drivers.dds.cyclone import loopback_config
+    from drivers.dds.idl import idl_type
+
+    domain = _domain()
+    proc = start_sim(*SIH, "--dds", f"domain={domain}", "--duration", "60")
+    banner: list[str] = []
+    try:
+        banner = _wait_banner(proc)
+        dom = Domain(domain, loopback_config())
+        dp = DomainParticipant(domain)
+        wrong = idl_type("VehicleCommand")
+        w = DataWriter(dp, Topic(dp, "rt/fmu/in/trajectory_setpoint", wrong))
+        for _ in range(20):
+            w.write(wrong(**{f: 0 for f in wrong.__annotations__}))
+            time.sleep(0.05)
+        time.sleep(1.0)
+        assert proc.poll() is None  # still running
+        del w, dp, dom
+    finally:
+        out = "".join(banner) + stop_sim(proc)
+    assert "DDS writer on rt/fmu/in/trajectory_setpoint has type px4_msgs::msg::dds_::VehicleCommand_" in out
+    assert "stopped after" in out
+
+
+def test_zenoh_peer_publishes_a_trajectory_setpoint_the_vehicle_flies() -> None:
+    pytest.importorskip("zenoh")
+    port = _free_port()
+    endpoint = f"tcp/127.0.0.1:{port}"
+    seen, out = _run(("--zenoh", f"listen={endpoint}"), "tests.dds.zenoh_client", "--connect", endpoint)
+    assert f"Zenoh peer (listen {endpoint})" in out
+    assert seen["offboard_armed"] and seen["max_climb"] >= 4.5, seen
+    assert "vehicle_status" in seen["out_topics"] and "vehicle_local_position" in seen["out_topics"]
+    assert seen["attachment_len"] == 33
