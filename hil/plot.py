@@ -137,11 +137,11 @@ def render(log_path: Path, out: Path, size: tuple[int, int] = DEFAULT_SIZE) -> P
     status = topics.get("vehicle_status")
     if status is not None:
         t = (status["timestamp"] - t0) / 1e6
-        nav = status["nav_state"]
-        ax.step(t, nav, where="post", linewidth=1.5, label="nav_state")
-        used = sorted(set(int(n) for n in nav))
-        ax.set_yticks(used, [NAV_STATE_NAMES.get(n, str(n)) for n in used], fontsize=7)
-        top = max(used) + 1
+        used = sorted(set(int(n) for n in status["nav_state"]))
+        level = np.array([used.index(int(n)) for n in status["nav_state"]])
+        ax.step(t, level, where="post", linewidth=1.5, label="nav_state")
+        ax.set_yticks(range(len(used)), [NAV_STATE_NAMES.get(n, str(n)) for n in used], fontsize=7)
+        top = len(used)
         ax.fill_between(t, 0, top, where=status["failsafe"] > 0, step="post", color="red", alpha=0.25,
                         label="failsafe")
         ax.fill_between(t, 0, top, where=status["arming_state"] == 2, step="post", color="green",

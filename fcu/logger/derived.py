@@ -19,7 +19,6 @@ Each :class:`Derived` is polled by the logger and returns a new sample or None.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from fcu.bus import Bus
 from fcu.msg import topics
@@ -28,16 +27,10 @@ from fcu.msg.sensors import SensorGps
 G = 9.80665
 
 
-@dataclass(slots=True)
-class SensorCombinedSample:
-    """One ``sensor_combined`` sample (PX4 field names)."""
-
-    timestamp_us: int
-    gyro_rad: tuple[float, float, float]
-    gyro_integral_dt: int
-    accelerometer_timestamp_relative: int
-    accelerometer_m_s2: tuple[float, float, float]
-    accelerometer_integral_dt: int
+SensorCombinedSample = tuple
+"""A ``sensor_combined`` sample as the tuple its format packs (``raw`` derived topic): timestamp,
+gyro_rad[3], gyro_integral_dt, accelerometer_timestamp_relative, accelerometer_m_s2[3],
+accelerometer_integral_dt, accelerometer_clipping, gyro_clipping, accel/gyro_calibration_count."""
 
 
 def _rotate_ned_to_body(q: tuple[float, float, float, float], v: tuple[float, float, float]):
@@ -51,9 +44,11 @@ def _rotate_ned_to_body(q: tuple[float, float, float, float], v: tuple[float, fl
 
 
 class Derived:
-    """A derived topic: ``name`` and ``poll() -> sample | None``."""
+    """A derived topic: ``name`` and ``poll() -> sample | None``; a ``raw`` one returns the
+    tuple its format packs (timestamp first) instead of a message."""
 
     name: str
+    raw = False
 
     def poll(self) -> object | None:  # pragma: no cover - interface
         raise NotImplementedError
@@ -63,6 +58,7 @@ class SensorCombined(Derived):
     """``sensor_combined`` from the raw IMU topics, else from the estimate (see module doc)."""
 
     name = "sensor_combined"
+    raw = True
 
     def __init__(self, bus: Bus) -> None:
         self._gyro = bus.channel(topics.sensor_gyro)
@@ -84,7 +80,7 @@ class SensorCombined(Derived):
         adt = t_accel - self._last_accel_us if self._last_accel_us else 0
         self._last_gyro_us, self._last_accel_us = t_gyro, t_accel
         rel = max(-(2**31), min(2**31 - 1, t_accel - t_gyro))
-        return SensorCombinedSample(t_gyro, gyro, max(0, gdt), rel, accel, max(0, adt))
+        return (t_gyro, *gyro, max(0, gdt), rel, *accel, max(0, adt), 0, 0, 0, 0)
 
     def _from_sensors(self) -> SensorCombinedSample | None:
         gen = self._gyro.generation

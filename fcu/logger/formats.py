@@ -222,12 +222,10 @@ FORMATS: dict[str, TopicFormat] = {f.name: f for f in (
     _fmt("distance_sensor", TS, ("uint32_t", "device_id", "m.device_id"),
          *_floats("min_distance", "max_distance", "current_distance", "variance"),
          ("int8_t", "signal_quality", "m.signal_quality"), ("uint8_t", "orientation", "m.orientation")),
-    _fmt("sensor_combined", TS, ("float[3]", "gyro_rad", "m.gyro_rad"),
-         ("uint32_t", "gyro_integral_dt", "m.gyro_integral_dt"),
-         ("int32_t", "accelerometer_timestamp_relative", "m.accelerometer_timestamp_relative"),
-         ("float[3]", "accelerometer_m_s2", "m.accelerometer_m_s2"),
-         ("uint32_t", "accelerometer_integral_dt", "m.accelerometer_integral_dt"),
-         ("uint8_t", "accelerometer_clipping", "0"), ("uint8_t", "gyro_clipping", "0"),
-         ("uint8_t", "accel_calibration_count", "0"), ("uint8_t", "gyro_calibration_count", "0")),
+    _fmt("sensor_combined", ("uint64_t", "timestamp", "m[0]"), ("float[3]", "gyro_rad", "m[1:4]"),
+         ("uint32_t", "gyro_integral_dt", "m[4]"), ("int32_t", "accelerometer_timestamp_relative", "m[5]"),
+         ("float[3]", "accelerometer_m_s2", "m[6:9]"), ("uint32_t", "accelerometer_integral_dt", "m[9]"),
+         ("uint8_t", "accelerometer_clipping", "m[10]"), ("uint8_t", "gyro_clipping", "m[11]"),
+         ("uint8_t", "accel_calibration_count", "m[12]"), ("uint8_t", "gyro_calibration_count", "m[13]")),
 )}
 """Every topic the logger can write, by PX4 name."""

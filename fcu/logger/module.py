@@ -54,6 +54,8 @@ STATE_TOPICS = frozenset(("vehicle_status", "vehicle_control_mode", "vehicle_lan
                           "actuator_armed", "home_position", "manual_control_switches"))
 STATE_MAX_INTERVAL_US = 500_000
 QUEUED_TOPICS = frozenset(("vehicle_command", "vehicle_command_ack", "actuator_outputs"))
+MULTI_INSTANCE_TOPICS = frozenset(("actuator_outputs",))
+"""One bus topic, several logged instances (actuator_outputs: one per output group)."""
 STOP_DELAY_US = 1_000_000
 """PX4 measures the process load for a second after disarming before it closes the file."""
 SYNC_INTERVAL_US = 1_000_000
@@ -73,10 +75,10 @@ def _release_number(text: str) -> int:
 
 
 class _Sub:
-    """One logged topic: format, interval, reader; per file: msg_id per instance, last times."""
+    """One logged topic: format, interval, reader; per file, per instance: msg_id, the D message
+    prefix, the last logged time, timestamp and (state topics) values."""
 
-    __slots__ = ("name", "fmt", "interval_us", "read", "state", "msg_ids", "last_us", "last_ts",
-                 "last_values")
+    __slots__ = ("name", "fmt", "interval_us", "read", "state", "multi", "raw", "next_due_us", "instances")
 
     def __init__(self, name: str, fmt: TopicFormat, interval_us: int, read: Callable[[], list]) -> None:
         self.name = name
@@ -84,16 +86,26 @@ class _Sub:
         self.interval_us = interval_us
         self.read = read
         self.state = name in STATE_TOPICS
-        self.msg_ids: dict[int, int] = {}
-        self.last_us: dict[int, int] = {}
-        self.last_ts: dict[int, int] = {}
-        self.last_values: dict[int, tuple] = {}
+        self.multi = name in MULTI_INSTANCE_TOPICS
+        self.raw = False
+        """Samples are already the packed tuple (timestamp first), see fcu.logger.derived."""
+        self.next_due_us = 0
+        self.instances: dict[int, _Instance] = {}
 
     def reset(self) -> None:
-        self.msg_ids.clear()
-        self.last_us.clear()
-        self.last_ts.clear()
-        self.last_values.clear()
+        self.next_due_us = 0
+        self.instances.clear()
+
+
+class _Instance:
+    __slots__ = ("msg_id", "prefix", "last_us", "last_ts", "last_values")
+
+    def __init__(self, msg_id: int, prefix: bytes) -> None:
+        self.msg_id = msg_id
+        self.prefix = prefix
+        self.last_us = -(2**62)
+        self.last_ts = 0
+        self.last_values: tuple | None = None
 
 
 class Logger:
@@ -145,6 +157,7 @@ class Logger:
         self._started_once = False
         self._last_now = 0
         self._output_groups: dict[str, int] = {}
+        self._batch: list[bytes] = []
 
     # --- subscriptions ---------------------------------------------------------------------
 
@@ -158,7 +171,9 @@ class Logger:
                 continue
             if name in derived:
                 d = derived[name]
-                subs.append(_Sub(name, fmt, interval_ms * 1000, lambda d=d: self._one(d.poll())))
+                sub = _Sub(name, fmt, interval_ms * 1000, lambda d=d: self._one(d.poll()))
+                sub.raw = d.raw
+                subs.append(sub)
             elif name in by_name:
                 topic = by_name[name]
                 if name in QUEUED_TOPICS:
@@ -206,16 +221,17 @@ class Logger:
             return
         self._check_mode(now_us)
         if self.writer is None:
-            for sub in self.subs:
-                sub.read()
-            self._texts.get()
             return
         if self._stop_at_us and now_us >= self._stop_at_us:
             self.stop(now_us)
             return
+        self._last_now = now_us
+        batch = self._batch
         if self.params.generation != self._param_gen and not self._stop_at_us:
             self._write_changed_params()
         for sub in self.subs:
+            if now_us < sub.next_due_us:
+                continue
             for msg in sub.read():
                 self._log_sample(sub, msg, now_us)
         while True:
@@ -223,10 +239,25 @@ class Logger:
             if text is None:
                 break
             if text.text:
-                self._write(ulog.logging(int(text.severity), text.timestamp_us, text.text))
+                batch.append(ulog.logging(int(text.severity), text.timestamp_us, text.text))
         if now_us >= self._next_sync_us:
             self._next_sync_us = now_us + SYNC_INTERVAL_US
-            self._write(ulog.sync())
+            batch.append(ulog.sync())
+        if batch:
+            self._flush_batch(now_us)
+
+    def _flush_batch(self, now_us: int) -> None:
+        """Queue this update's messages as one block; a refused block is a dropout."""
+        w = self.writer
+        batch = self._batch
+        if self._dropout_start_us:
+            batch.insert(0, ulog.dropout(max(1, (now_us - self._dropout_start_us) // 1000)))
+        if w.write(b"".join(batch)):
+            self._dropout_start_us = 0
+        elif not self._dropout_start_us:
+            self._dropout_start_us = now_us or 1
+            self.dropouts += 1
+        batch.clear()
 
     def _check_mode(self, now_us: int) -> None:
         st = self._status.latest
@@ -318,55 +349,47 @@ class Logger:
 
     # --- messages --------------------------------------------------------------------------
 
-    def _write(self, data: bytes) -> bool:
-        w = self.writer
-        if w is None:
-            return False
-        if w.write(data):
-            if self._dropout_start_us:
-                start, self._dropout_start_us = self._dropout_start_us, 0
-                w.write(ulog.dropout(max(1, (self._last_now - start) // 1000)), reliable=True)
-            return True
-        if not self._dropout_start_us:
-            self._dropout_start_us = self._last_now or 1
-            self.dropouts += 1
-        return False
+    def _write(self, data: bytes) -> None:
+        self._batch.append(data)
 
     def _log_sample(self, sub: _Sub, msg: object, now_us: int) -> None:
-        self._last_now = now_us
         instance = 0
-        if sub.name == "actuator_outputs":
+        if sub.multi:
             instance = self._output_instance(msg)
             if instance < 0:
                 return
-        last = sub.last_us.get(instance)
-        state_changed = False
-        values = None
-        if sub.state:
-            values = sub.fmt.values(msg)
-            state_changed = values[1:] != sub.last_values.get(instance)
-            if not state_changed and last is not None and now_us - last < STATE_MAX_INTERVAL_US:
+        inst = sub.instances.get(instance)
+        values = msg if sub.raw else None
+        ts = msg[0] if sub.raw else msg.timestamp_us
+        if inst is not None:
+            if sub.state:
+                values = sub.fmt.values(msg)
+                if now_us - inst.last_us < STATE_MAX_INTERVAL_US and values[1:] == inst.last_values:
+                    return
+            elif sub.multi and now_us - inst.last_us < sub.interval_us:
                 return
-        elif last is not None and sub.interval_us and now_us - last < sub.interval_us:
-            return
-        ts = getattr(msg, "timestamp_us", 0)
-        if ts < sub.last_ts.get(instance, 0):
-            return
+            if ts < inst.last_ts:
+                return
+        fmt = sub.fmt
         try:
-            payload = sub.fmt.struct.pack(*(values if values is not None else sub.fmt.values(msg)))
+            payload = fmt.struct.pack(*(values if values is not None else fmt.values(msg)))
         except Exception as exc:  # noqa: BLE001 - struct.error: a bad value is not logged, never raised
             log.debug("logger: %s not logged: %s", sub.name, exc)
             return
-        msg_id = sub.msg_ids.get(instance)
-        if msg_id is None:
-            msg_id = sub.msg_ids[instance] = self._next_msg_id
+        if inst is None:
+            msg_id = self._next_msg_id
             self._next_msg_id += 1
+            inst = sub.instances[instance] = _Instance(msg_id, ulog.data_prefix(msg_id, fmt.struct.size))
             self.writer.write(ulog.add_logged(msg_id, instance, sub.name), reliable=True)
-        if self._write(ulog.data_prefix(msg_id, len(payload)) + payload):
-            sub.last_us[instance] = now_us
-            sub.last_ts[instance] = ts
-            if values is not None:
-                sub.last_values[instance] = values[1:]
+            if sub.state:
+                values = fmt.values(msg)
+        self._batch.append(inst.prefix + payload)
+        inst.last_us = now_us
+        inst.last_ts = ts
+        if sub.state:
+            inst.last_values = values[1:]
+        elif not sub.multi and sub.interval_us:
+            sub.next_due_us = now_us + sub.interval_us
 
     def _output_instance(self, msg) -> int:
         groups = self._output_groups
