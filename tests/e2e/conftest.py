@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -39,6 +40,8 @@ def start_sim(*extra: str, ready_timeout_s: float = 120.0) -> subprocess.Popen:
     the machine is). What it printed so far is kept in ``proc.startup_output`` (and returned
     again by :func:`stop_sim`); a process that ends during start-up is returned as it is."""
     env = dict(os.environ, PYTHONUNBUFFERED="1")
+    if not any(a == "--log-dir" or a.startswith("--log-dir=") for a in extra):
+        extra = (*extra, "--log-dir", tempfile.mkdtemp(prefix="fcu-emu-run-"))  # logs not in the repo
     proc = popen(
         [sys.executable, "-m", "hil", "sim", *extra],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,

@@ -1,0 +1,110 @@
+"""MAVSDK 4.1.0's log_files and ftp plugins against ``fcu-emu sim`` as a real process (issue 10
+§3): a log written from arming to disarming is listed and downloaded byte-identical, then
+erased; a file goes up and down over MAVLink FTP (plain and burst reads), is compared by CRC32,
+renamed and removed."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+from pathlib import Path
+
+import pytest
+
+from tests.e2e.conftest import start_sim, stop_sim
+
+mavsdk = pytest.importorskip("mavsdk.asyncio")
+from mavsdk.asyncio import ComponentType, Configuration, Mavsdk  # noqa: E402
+from mavsdk.asyncio.plugins.action import ActionAsync  # noqa: E402
+from mavsdk.asyncio.plugins.ftp import FtpAsync  # noqa: E402
+from mavsdk.asyncio.plugins.log_files import LogFilesAsync  # noqa: E402
+from mavsdk.asyncio.plugins.telemetry import TelemetryAsync  # noqa: E402
+from mavsdk.plugins.log_files import LogFilesError  # noqa: E402
+
+pytestmark = pytest.mark.e2e
+INSTANCE = 23
+"""A private SITL instance (ports 18570/14580 + 23, MAVSDK on 14563): no clash with other runs."""
+PORT = 14540 + INSTANCE
+
+
+async def first(gen, predicate=lambda _: True, timeout=30.0):
+    async def inner():
+        async for item in gen:
+            if predicate(item):
+                return item
+    return await asyncio.wait_for(inner(), timeout)
+
+
+async def connect():
+    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
+    await sdk.add_any_connection(f"udpin://0.0.0.0:{PORT}")
+    system = await sdk.first_autopilot(timeout_s=30.0)
+    assert system is not None, f"no autopilot on udpin://0.0.0.0:{PORT}"
+    return sdk, system
+
+
+async def drain(gen):
+    last = None
+    async for item in gen:
+        last = item
+    return last
+
+
+async def log_and_ftp(run_dir: Path, work: Path) -> None:
+    sdk, system = await connect()
+    telemetry, action = TelemetryAsync(system), ActionAsync(system)
+    logs, ftp = LogFilesAsync(system), FtpAsync(system)
+    await first(telemetry.subscribe_health(),
+                lambda h: h.is_global_position_ok and h.is_home_position_ok, 60)
+    await action.arm()
+    await first(telemetry.subscribe_armed(), bool, 10)
+    await asyncio.sleep(3.0)
+    await action.disarm()
+    await first(telemetry.subscribe_armed(), lambda a: not a, 10)
+    await asyncio.sleep(2.5)  # the logger closes the file a second after disarming
+
+    on_disk = sorted(run_dir.glob("log/*/*.ulg"))
+    assert len(on_disk) == 1, on_disk
+    entries = await logs.get_entries()
+    assert [(e.id, e.size_bytes) for e in entries] == [(0, on_disk[0].stat().st_size)]
+    target = work / "downloaded.ulg"
+    await drain(logs.download_log_file(entries[0], str(target)))
+    assert target.read_bytes() == on_disk[0].read_bytes()
+
+    local = work / "payload.bin"
+    local.write_bytes(os.urandom(20_000) + b"tail")
+    await drain(ftp.upload(str(local), "/"))
+    assert (run_dir / "payload.bin").read_bytes() == local.read_bytes()
+    listing = {(e.name, e.size_bytes) for e in (await ftp.list_directory("/")).entries}
+    assert ("payload.bin", 20_004) in listing and "log" in {name for name, _ in listing}
+    assert await ftp.are_files_identical(str(local), "/payload.bin")
+    for burst, name in ((False, "plain"), (True, "burst")):
+        out = work / name
+        out.mkdir()
+        await drain(ftp.download("/payload.bin", str(out), burst))
+        assert (out / "payload.bin").read_bytes() == local.read_bytes(), name
+    await ftp.create_directory("/incoming")
+    await ftp.rename("/payload.bin", "/incoming/payload.bin")
+    assert (run_dir / "incoming" / "payload.bin").exists()
+    await ftp.remove_file("/incoming/payload.bin")
+    await ftp.remove_directory("/incoming")
+    assert not (run_dir / "incoming").exists()
+
+    await logs.erase_all_log_files()
+    with pytest.raises(LogFilesError, match="NO_LOGFILES"):  # MAVSDK's answer to num_logs = 0
+        await logs.get_entries()
+    assert not list(run_dir.glob("log/*/*.ulg"))
+
+
+def test_mavsdk_downloads_the_log_byte_identical_and_round_trips_a_file_over_ftp(tmp_path):
+    run_dir, work = tmp_path / "run", tmp_path / "work"
+    run_dir.mkdir()
+    work.mkdir()
+    proc = start_sim("--log-dir", str(run_dir), "--instance", str(INSTANCE))
+    try:
+        assert proc.poll() is None, proc.startup_output
+        asyncio.run(asyncio.wait_for(log_and_ftp(run_dir, work), 240))
+    finally:
+        out = stop_sim(proc)
+        print(out)
+    assert "logs    " in out
