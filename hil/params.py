@@ -6,7 +6,8 @@ import importlib
 
 from fcu.params.schema import ParamDef
 
-PARAM_MODULES: tuple[str, ...] = ("hil.dynamics.params", "hil.dynamics.gz_params", "hil.sensors.battery")
+PARAM_MODULES: tuple[str, ...] = ("hil.dynamics.params", "hil.dynamics.gz_params", "hil.sensors.battery",
+                                  "hil.sensors.params")
 
 
 def hil_definitions() -> list[ParamDef]:

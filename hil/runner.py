@@ -9,7 +9,8 @@ in PX4's data-flow order and runs it on whatever clock it is given:
 and ``--lockstep``. The order within one 400 Hz tick, for a multicopter in the built-in world:
 
     mavlink_rx → mavlink_mission → rc_input(s) → rc_update → manual_control →
-    [world sense: groundtruth → battery_simulator] → ekf2 → land_detector → commander →
+    [world sense: groundtruth → battery_simulator → imu_sim → mag_sim → baro_sim → gps_sim] →
+    ekf2 → land_detector → commander →
     flight_mode_manager → mc_hover_thrust_estimator → mc_pos_control → mc_att_control →
     mc_rate_control → control_allocator → (output) → [world act: simulator] → (esc_log) → mavlink_tx →
     (param_autosave)

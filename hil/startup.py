@@ -50,8 +50,12 @@ from fcu.params import Parameters
 from hil.dynamics.base import VEHICLE_TYPES, VehicleModel
 from hil.dynamics.module import DynamicsModule
 from hil.failure_injection import sensor_failure_handlers
+from hil.sensors.baro import BaroSimModule
 from hil.sensors.battery import BatterySimulatorModule
+from hil.sensors.gps import GpsSimModule
 from hil.sensors.groundtruth import GroundTruthModule
+from hil.sensors.imu import ImuSimModule
+from hil.sensors.mag import MagSimModule
 
 Module = Any
 """A scheduler module: ``name``, ``rate_hz`` and ``update(now_us)`` (see fcu.scheduler)."""
@@ -182,8 +186,13 @@ SensorFactory = Callable[[StartContext, VehicleModel], Module]
 SENSOR_MODULES: list[SensorFactory] = [
     lambda c, m: GroundTruthModule(c.bus, c.params, m, *c.home),
     lambda c, m: BatterySimulatorModule(c.bus, c.params),
+    lambda c, m: ImuSimModule(c.bus, c.params, m, c.rng),
+    lambda c, m: MagSimModule(c.bus, c.params, m, c.rng, c.home[0], c.home[1]),
+    lambda c, m: BaroSimModule(c.bus, c.params, m, c.rng, c.home[2]),
+    lambda c, m: GpsSimModule(c.bus, c.params, m, c.rng, *c.home),
 ]
-"""The built-in world's sense modules, in tick order (ground truth, then the battery)."""
+"""The built-in world's sense modules, in tick order (ground truth, the battery, then the
+sensor models: IMU, magnetometer, barometer, GNSS)."""
 
 
 class SimulatedWorld:

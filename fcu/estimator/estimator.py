@@ -1,8 +1,10 @@
-"""The estimator emulation: ground truth in, PX4 estimate messages out, with noise and faults.
+"""The estimate's last stage: noise, validity flags and faults, on PX4's estimate messages.
 
-PX4's EKF2 is not re-implemented. The simulator's truth is passed through, optionally with
-seeded white Gaussian noise (EMU_EKF_*_STD), with the validity flags PX4 sets, and with faults
-that a test can inject to exercise the commander's failsafes.
+Its input is either the simulator's truth (``*_groundtruth``: passed through, optionally with
+seeded white Gaussian noise EMU_EKF_*_STD and the validity flags PX4 sets) or the sensor fusion's
+estimate (:mod:`fcu.estimator.sensor_estimator`); see :mod:`fcu.estimator.module` for which.
+Either way the faults below, which a test injects to exercise the commander's failsafes, act
+on the output.
 
 Fault kinds (:data:`FAULT_KINDS`), each active from a given time until removed:
 
@@ -154,8 +156,10 @@ class Estimator:
         q = (nw * inv, nx * inv, ny * inv, nz * inv)
         return VehicleAttitude(now_us, gt.timestamp_sample_us, q, gt.valid)
 
-    def local_position(self, gt: VehicleLocalPosition, now_us: int) -> VehicleLocalPosition | None:
-        """``vehicle_local_position`` from its ground truth, or None when not published."""
+    def local_position(self, gt: VehicleLocalPosition, now_us: int,
+                       keep_accuracy: bool = False) -> VehicleLocalPosition | None:
+        """``vehicle_local_position`` from its ground truth (or the sensor fusion's estimate), or
+        None when not published; eph/epv are EMU_EKF_EPH/EPV unless ``keep_accuracy``."""
         if self.params.generation != self._gen:
             self._refresh()
         h_bad = v_bad = head_bad = False
@@ -192,9 +196,11 @@ class Estimator:
             gt.heading, gt.heading_good_for_control and not head_bad,
             gt.xy_global and xy_valid, gt.z_global and z_valid,
             gt.ref_timestamp_us, gt.ref_lat, gt.ref_lon, gt.ref_alt,
-            gt.dist_bottom, gt.dist_bottom_valid, self.eph, self.epv)
+            gt.dist_bottom, gt.dist_bottom_valid, gt.eph if keep_accuracy else self.eph,
+            gt.epv if keep_accuracy else self.epv)
 
-    def global_position(self, gt: VehicleGlobalPosition, now_us: int) -> VehicleGlobalPosition | None:
+    def global_position(self, gt: VehicleGlobalPosition, now_us: int,
+                        keep_accuracy: bool = False) -> VehicleGlobalPosition | None:
         """``vehicle_global_position`` from its ground truth, or None when not published.
 
         With position noise, the offset drawn for the latest local position is applied, so
@@ -219,6 +225,7 @@ class Estimator:
                 lon += math.degrees(dy / (CONSTANTS_RADIUS_OF_EARTH * cos_lat))
             alt -= dz
             alt_ellipsoid -= dz
+        eph, epv = (gt.eph, gt.epv) if keep_accuracy else (self.eph, self.epv)
         return VehicleGlobalPosition(now_us, gt.timestamp_sample_us, lat, lon, alt, alt_ellipsoid,
-                                     self.eph, self.epv, gt.lat_lon_valid and not h_bad,
+                                     eph, epv, gt.lat_lon_valid and not h_bad,
                                      gt.alt_valid and not v_bad)
