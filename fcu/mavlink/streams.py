@@ -26,9 +26,6 @@ M = mavlink2
 MAV_AUTOPILOT_PX4 = 12
 UNLIMITED = -1.0
 """A rate meaning "every time the data updates"."""
-GPS_RATE_HZ = 10.0
-"""PX4's ONBOARD GPS_RAW_INT is "unlimited", i.e. at the GPS receiver's update rate; our
-GPS_RAW_INT is derived from the global position estimate, so it is sent at a receiver's 10 Hz."""
 
 SENSOR_GYRO, SENSOR_ACCEL, SENSOR_MAG, SENSOR_BARO, SENSOR_GPS = 0x1, 0x2, 0x4, 0x8, 0x20
 SENSOR_ANGULAR_RATE_CONTROL, SENSOR_ATTITUDE_STABILIZATION, SENSOR_YAW_POSITION = 0x400, 0x800, 0x1000
@@ -49,15 +46,15 @@ PROFILE_RATES_HZ: dict[str, dict[str, float]] = {
         "ATTITUDE_TARGET": 2.0, "LOCAL_POSITION_NED": 1.0, "GLOBAL_POSITION_INT": 5.0,
         "GPS_RAW_INT": 1.0, "GPS_GLOBAL_ORIGIN": 0.1, "BATTERY_STATUS": 0.5, "VFR_HUD": 4.0,
         "ALTITUDE": 1.0, "POSITION_TARGET_LOCAL_NED": 1.5, "SERVO_OUTPUT_RAW": 1.0,
-        "RC_CHANNELS": 5.0, "ESC_INFO": 1.0, "ESC_STATUS": 1.0,
+        "RC_CHANNELS": 5.0, "ESC_INFO": 1.0, "ESC_STATUS": 1.0, "SCALED_PRESSURE": 1.0, "GPS2_RAW": 1.0,
     },
     "onboard": {
         "SYS_STATUS": 5.0, "EXTENDED_SYS_STATE": 5.0, "HOME_POSITION": 0.5, "ATTITUDE": 100.0,
         "ATTITUDE_QUATERNION": 50.0, "ATTITUDE_TARGET": 10.0, "LOCAL_POSITION_NED": 30.0,
-        "GLOBAL_POSITION_INT": 50.0, "GPS_RAW_INT": GPS_RATE_HZ, "GPS_GLOBAL_ORIGIN": 1.0,
+        "GLOBAL_POSITION_INT": 50.0, "GPS_RAW_INT": UNLIMITED, "GPS_GLOBAL_ORIGIN": 1.0,
         "BATTERY_STATUS": 0.5, "VFR_HUD": 10.0, "ALTITUDE": 10.0, "POSITION_TARGET_LOCAL_NED": 10.0,
         "SERVO_OUTPUT_RAW": 10.0, "TIMESYNC": 10.0, "SYSTEM_TIME": 1.0, "RC_CHANNELS": 20.0,
-        "ODOMETRY": 30.0,
+        "ODOMETRY": 30.0, "HIGHRES_IMU": 50.0, "SCALED_PRESSURE": 1.0, "GPS2_RAW": UNLIMITED,
         "ESC_INFO": 10.0, "ESC_STATUS": 10.0,
     },
 }
@@ -110,8 +107,12 @@ STREAMS: dict[str, StreamDef] = {s.name: s for s in (
     StreamDef("GLOBAL_POSITION_INT", M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, "global_position_int",
               topics.vehicle_global_position),
     StreamDef("ODOMETRY", M.MAVLINK_MSG_ID_ODOMETRY, "odometry", topics.vehicle_local_position),
-    StreamDef("GPS_RAW_INT", M.MAVLINK_MSG_ID_GPS_RAW_INT, "gps_raw_int", topics.vehicle_global_position),
+    StreamDef("GPS_RAW_INT", M.MAVLINK_MSG_ID_GPS_RAW_INT, "gps_raw_int", topics.sensor_gps),
+    StreamDef("GPS2_RAW", M.MAVLINK_MSG_ID_GPS2_RAW, "gps2_raw", topics.sensor_gps),
     StreamDef("GPS_GLOBAL_ORIGIN", M.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN, "gps_global_origin"),
+    StreamDef("HIGHRES_IMU", M.MAVLINK_MSG_ID_HIGHRES_IMU, "highres_imu", topics.sensor_accel),
+    StreamDef("SCALED_IMU", M.MAVLINK_MSG_ID_SCALED_IMU, "scaled_imu", topics.sensor_accel),
+    StreamDef("SCALED_PRESSURE", M.MAVLINK_MSG_ID_SCALED_PRESSURE, "scaled_pressure", topics.sensor_baro),
     StreamDef("BATTERY_STATUS", M.MAVLINK_MSG_ID_BATTERY_STATUS, "battery_status"),
     StreamDef("VFR_HUD", M.MAVLINK_MSG_ID_VFR_HUD, "vfr_hud"),
     StreamDef("ALTITUDE", M.MAVLINK_MSG_ID_ALTITUDE, "altitude"),
@@ -141,6 +142,41 @@ def _cdeg(celsius: float) -> int:
     return -32768 if v < -32768 else INT16_MAX - 1 if v >= INT16_MAX else v
 
 
+ONE_G = 9.80665
+
+
+def _t(value: float, hi: int, bad: int = 0) -> int:
+    """Truncate toward zero into 0..hi (C's float → unsigned cast as PX4 does); NaN → ``bad``."""
+    if value - value != 0.0:
+        return bad
+    v = int(value)
+    return 0 if v < 0 else hi if v > hi else v
+
+
+def _t16(value: float) -> int:
+    """Truncate toward zero into int16 (PX4's ``(int16_t)`` cast); NaN → 0."""
+    if value - value != 0.0:
+        return 0
+    v = int(value)
+    return -32768 if v < -32768 else 32767 if v > 32767 else v
+
+
+def _temp_cdeg(celsius: float) -> int:
+    """°C → int16 cdegC rounded; 0 becomes 1 (MAVLink: 0 = unknown); NaN → 0."""
+    if celsius - celsius != 0.0:
+        return 0
+    v = round(celsius * 100.0)
+    v = -32768 if v < -32768 else 32767 if v > 32767 else v
+    return 1 if v == 0 else v
+
+
+def _baro_alt(pressure_pa: float) -> float:
+    """ISA altitude (m) of a static pressure, QNH 1013.25 hPa (PX4 ``vehicle_air_data``)."""
+    if not pressure_pa > 0.0:
+        return 0.0
+    return 44330.76923 * (1.0 - (pressure_pa / 101325.0) ** 0.190263)
+
+
 def _i(value: float, lo: int, hi: int, bad: int = 0) -> int:
     """Round and clamp to an integer field; NaN/inf -> ``bad``."""
     if value - value != 0.0:
@@ -162,6 +198,9 @@ _NAN = float("nan")
 _GLOBAL_POSITION_INT = spec("GLOBAL_POSITION_INT")
 _GPS_RAW_INT = spec("GPS_RAW_INT")
 _GPS_GLOBAL_ORIGIN = spec("GPS_GLOBAL_ORIGIN")
+_HIGHRES_IMU = spec("HIGHRES_IMU")
+_SCALED_IMU = spec("SCALED_IMU")
+_SCALED_PRESSURE = spec("SCALED_PRESSURE")
 _BATTERY_STATUS = spec("BATTERY_STATUS")
 _VFR_HUD = spec("VFR_HUD")
 _ALTITUDE = spec("ALTITUDE")
@@ -232,6 +271,13 @@ class StreamEncoder:
         self._c_vehicle_rates_setpoint = bus.channel(topics.vehicle_rates_setpoint)
         self._c_vehicle_status = bus.channel(topics.vehicle_status)
         self._outputs_by_group: dict[str, object] = {}
+        self._c_sensor_accel = bus.channel(topics.sensor_accel)
+        self._c_sensor_gyro = bus.channel(topics.sensor_gyro)
+        self._c_sensor_mag = bus.channel(topics.sensor_mag)
+        self._c_sensor_baro = bus.channel(topics.sensor_baro)
+        self._c_sensor_gps = bus.channel(topics.sensor_gps)
+        self._highres_mag_gen = 0
+        self._highres_baro_gen = 0
 
     def _refresh(self) -> None:
         if self.params.generation != self._param_gen:
@@ -422,23 +468,97 @@ class StreamEncoder:
             hdg_cdeg)
 
     def gps_raw_int(self, now_us: int) -> bytes | None:
-        """From the global position estimate (no separate GPS driver): 3D fix, 10 satellites
-        while lat/lon are valid; eph/epv in cm, ground speed and course from local velocity."""
-        gp = self._c_vehicle_global_position.latest
-        if gp is None:
+        """PX4 ``GPS_RAW_INT.hpp``, one message per ``sensor_gps`` sample: lat/lon degE7 and
+        alt/alt_ellipsoid mm rounded, eph/epv = hdop/vdop × 100 (PX4 puts the DOPs there; the
+        metres go to h_acc/v_acc in mm), vel cm/s, cog cdeg (0..36000), satellites_visible =
+        satellites_used, vel_acc mm/s, all truncated as PX4's casts; time_usec = time_utc_usec if
+        known, else the sample's timestamp. Nothing without a receiver (as PX4). PX4's NO_GPS
+        message once a second after a receiver went silent is not sent."""
+        gps = self._c_sensor_gps.latest
+        if gps is None:
             return None
-        lp = self._c_vehicle_local_position.latest
-        vn, ve = (lp.vx, lp.vy) if lp is not None else (0.0, 0.0)
-        vel = math.hypot(vn, ve)
-        cog = _i(math.degrees(math.atan2(ve, vn)) % 360.0 * 100.0, 0, 35999, 65535) if vel > 0.1 else 65535
-        fix = M.GPS_FIX_TYPE_3D_FIX if gp.lat_lon_valid else M.GPS_FIX_TYPE_NO_FIX
         big = _INT32_MAX
         return _GPS_RAW_INT.pack(
-            gp.timestamp_us, _i(gp.lat * 1e7, -big, big), _i(gp.lon * 1e7, -big, big),
-            _i(gp.alt * 1000.0, -big, big), _i(gp.eph * 100.0, 0, 65534, 65535),
-            _i(gp.epv * 100.0, 0, 65534, 65535), _i(vel * 100.0, 0, 65534, 65535), cog, fix,
-            10 if gp.lat_lon_valid else 0, _i(gp.alt_ellipsoid * 1000.0, -big, big),
-            _i(gp.eph * 1000.0, 0, 2**32 - 1), _i(gp.epv * 1000.0, 0, 2**32 - 1), 0, 0, 0)
+            gps.time_utc_usec if gps.time_utc_usec > 0 else gps.timestamp_us,
+            _i(gps.latitude_deg * 1e7, -big, big), _i(gps.longitude_deg * 1e7, -big, big),
+            _i(gps.altitude_msl_m * 1e3, -big, big), _t(gps.hdop * 100.0, 65535),
+            _t(gps.vdop * 100.0, 65535), _t(gps.vel_m_s * 100.0, 65535, 65535),
+            _t(math.degrees(gps.cog_rad % (2.0 * math.pi)) * 100.0, 65535),
+            int(gps.fix_type) & 0xFF, int(gps.satellites_used) & 0xFF,
+            _i(gps.altitude_ellipsoid_m * 1e3, -big, big), _t(gps.eph * 1e3, 2**32 - 1),
+            _t(gps.epv * 1e3, 2**32 - 1), _t(gps.s_variance_m_s * 1e3, 2**32 - 1), 0, 0)
+
+    def gps2_raw(self, now_us: int) -> bytes | None:
+        """PX4 sends GPS2_RAW from ``sensor_gps`` instance 1 only; this bus carries one receiver
+        (instance 0), so, as PX4 with one GPS, nothing is sent."""
+        return None
+
+    def highres_imu(self, now_us: int) -> bytes | None:
+        """PX4 ``HIGHRES_IMU.hpp``: accel m/s² and gyro rad/s (FRD) of the latest IMU sample,
+        mag gauss, abs_pressure **Pa** (PX4 fills the hPa field with Pa), pressure_alt m (ISA),
+        temperature °C of the barometer, diff_pressure 0 (no airspeed sensor); fields_updated
+        bits 0-5 always, 6-8 when a new mag sample came since the last message, 9/11/12 for a new
+        baro sample; time_usec = the IMU sample time. PX4 subtracts ekf2's estimated sensor
+        biases; no estimator_sensor_bias is published here, so the values are the raw ones."""
+        acc = self._c_sensor_accel.latest
+        gyr = self._c_sensor_gyro.latest
+        if acc is None or gyr is None:
+            return None
+        fields = 0b111111
+        mch, bch = self._c_sensor_mag, self._c_sensor_baro
+        mag, baro = mch.latest, bch.latest
+        if mag is not None and mch.generation != self._highres_mag_gen:
+            self._highres_mag_gen = mch.generation
+            fields |= 0b111000000
+        if baro is not None and bch.generation != self._highres_baro_gen:
+            self._highres_baro_gen = bch.generation
+            fields |= 0b1101000000000
+        mx, my, mz = (mag.x, mag.y, mag.z) if mag is not None else _ZERO3
+        if baro is not None:
+            pressure, alt, temp = baro.pressure, _baro_alt(baro.pressure), baro.temperature
+        else:
+            pressure, alt, temp = 0.0, 0.0, 0.0
+        return _HIGHRES_IMU.pack(acc.timestamp_sample_us or acc.timestamp_us, acc.x, acc.y, acc.z,
+                                 gyr.x, gyr.y, gyr.z, mx, my, mz, pressure, 0.0, alt, temp, fields, 0)
+
+    def scaled_imu(self, now_us: int) -> bytes | None:
+        """PX4 ``SCALED_IMU.hpp`` (not streamed by default outside PX4's USB config mode; on
+        request): accel mG, gyro mrad/s, mag mgauss, each truncated to int16; temperature cdegC
+        (0 sent as 1; unknown: 0); time_boot_ms of the IMU sample."""
+        acc = self._c_sensor_accel.latest
+        gyr = self._c_sensor_gyro.latest
+        mag = self._c_sensor_mag.latest
+        if acc is None and mag is None:
+            return None
+        t_ms = 0
+        ax = ay = az = gx = gy = gz = 0
+        temp = math.nan
+        if acc is not None:
+            t_ms = (acc.timestamp_us // 1000) & 0xFFFFFFFF
+            k = 1000.0 / ONE_G
+            ax, ay, az = _t16(acc.x * k), _t16(acc.y * k), _t16(acc.z * k)
+            temp = acc.temperature
+        if gyr is not None:
+            gx, gy, gz = _t16(gyr.x * 1000.0), _t16(gyr.y * 1000.0), _t16(gyr.z * 1000.0)
+            if temp != temp:
+                temp = gyr.temperature
+        mx = my = mz = 0
+        if mag is not None:
+            if t_ms == 0:
+                t_ms = (mag.timestamp_us // 1000) & 0xFFFFFFFF
+            mx, my, mz = _t16(mag.x * 1000.0), _t16(mag.y * 1000.0), _t16(mag.z * 1000.0)
+            if temp != temp:
+                temp = mag.temperature
+        return _SCALED_IMU.pack(t_ms, ax, ay, az, gx, gy, gz, mx, my, mz, _temp_cdeg(temp))
+
+    def scaled_pressure(self, now_us: int) -> bytes | None:
+        """PX4 ``SCALED_PRESSURE.hpp`` from ``sensor_baro``: press_abs hPa, press_diff 0 hPa (no
+        airspeed sensor), temperature cdegC (0 sent as 1), temperature_press_diff 0."""
+        baro = self._c_sensor_baro.latest
+        if baro is None:
+            return None
+        return _SCALED_PRESSURE.pack((baro.timestamp_us // 1000) & 0xFFFFFFFF, baro.pressure * 0.01, 0.0,
+                                     _temp_cdeg(baro.temperature), 0)
 
     def gps_global_origin(self, now_us: int) -> bytes | None:
         lp = self._c_vehicle_local_position.latest

@@ -174,6 +174,13 @@ def publish_everything(bus: Bus, now: int, esc: bool = False) -> None:
     from fcu.msg.outputs import ActuatorOutputs, EscReport, EscStatus
     pwm = (1500.0, 1600.0, 1000.0, 2000.0) + (0.0,) * 12
     bus.publish(topics.actuator_outputs, ActuatorOutputs(now, 4, pwm, "PWM_MAIN"))
+    from fcu.msg.sensors import SensorAccel, SensorBaro, SensorGps, SensorGyro, SensorMag
+    bus.publish(topics.sensor_accel, SensorAccel(now, now, 1, 0.1, -0.2, -9.8, 25.0))
+    bus.publish(topics.sensor_gyro, SensorGyro(now, now, 1, 0.01, 0.02, -0.03, 25.0))
+    bus.publish(topics.sensor_mag, SensorMag(now, now, 2, 0.21, 0.01, 0.43))
+    bus.publish(topics.sensor_baro, SensorBaro(now, now, 3, 95598.3, 11.8))
+    bus.publish(topics.sensor_gps, SensorGps(now, now, 4, 47.3977, 8.5456, 491.25, 491.25, 3, 0.9, 1.78, 0.7,
+                                             1.1, 0.5, 0.4, 0.3, -0.1, 0.64, True, 0.4, 10))
     if esc:
         bus.publish(topics.esc_status, EscStatus(now, 1, 4, esc_online_flags=0b1011,
                                                  esc=(EscReport(now, 2, 5400, 16.1, 3.5, 41.25),) * 4))

@@ -16,8 +16,10 @@ from fcu.msg import topics
 from fcu.msg.commands import MavlinkLog
 
 ACCEPTED, DENIED = 0, 2
-STREAM_IDS = sorted((s.name, s.msg_id) for s in STREAMS.values() if s.name not in EXTRA_SPECS)
-"""Streams pymavlink's common dialect decodes (ESC_INFO/ESC_STATUS: tests/scenario/test_outputs.py)."""
+STREAM_IDS = sorted((s.name, s.msg_id) for s in STREAMS.values()
+                    if s.name not in EXTRA_SPECS and s.name != "GPS2_RAW")
+"""Streams pymavlink's common dialect decodes (ESC_INFO/ESC_STATUS: tests/scenario/test_outputs.py);
+GPS2_RAW has no data with one GPS receiver (test_gps2_raw_is_never_sent_with_one_receiver)."""
 
 
 class Sink:
@@ -60,6 +62,13 @@ def test_request_message_for_every_stream(hf, name, msg_id):
     hf.command_long(512, msg_id)
     assert [a.result for a in hf.acks() if a.command == 512] == [ACCEPTED]
     assert hf.peer.of_type(name), name
+
+
+def test_gps2_raw_is_never_sent_with_one_receiver(hf):
+    hf.command_long(512, 124)  # GPS2_RAW: PX4 sends it from sensor_gps instance 1 only
+    assert [a.result for a in hf.acks() if a.command == 512] == [DENIED]
+    hf.tick(400)
+    assert not hf.peer.of_type("GPS2_RAW")
 
 
 @pytest.mark.parametrize("name,msg_id", STREAM_IDS)

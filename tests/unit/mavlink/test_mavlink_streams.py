@@ -11,6 +11,7 @@ from fcu.msg import topics
 from fcu.msg.actuators import ActuatorMotors
 from fcu.msg.commands import MavlinkLog, Severity
 from fcu.msg.estimate import VehicleAttitude, VehicleGlobalPosition, VehicleLocalPosition
+from fcu.msg.sensors import SensorGps
 from fcu.msg.status import (
     ArmingState,
     HomePosition,
@@ -132,8 +133,13 @@ def test_position_streams(h):
     gp = last(h, "GLOBAL_POSITION_INT")
     assert (gp.lat, gp.lon, gp.alt, gp.relative_alt) == (473977419, 85455938, 498000, 10000)
     assert (gp.vx, gp.vy, gp.vz, gp.hdg) == (50, 25, -100, 9000)
+    assert not h.peer.of_type("GPS_RAW_INT")  # PX4 sends it from sensor_gps only
+    h.bus.publish(topics.sensor_gps, SensorGps(h.now_us, latitude_deg=47.3977419, longitude_deg=8.5455938,
+                                               altitude_msl_m=498.0, fix_type=3, hdop=0.7,
+                                               satellites_used=10))
+    h.tick(40)
     gps = last(h, "GPS_RAW_INT")
-    assert (gps.fix_type, gps.satellites_visible, gps.lat) == (3, 10, 473977419)
+    assert (gps.fix_type, gps.satellites_visible, gps.lat, gps.alt, gps.eph) == (3, 10, 473977419, 498000, 70)
     home = last(h, "HOME_POSITION")
     assert (home.latitude, home.altitude) == (473977000, 488000)
     hud = last(h, "VFR_HUD")

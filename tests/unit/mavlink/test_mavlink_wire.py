@@ -60,7 +60,8 @@ def encoder() -> StreamEncoder:
     return StreamEncoder(bus, make_params())
 
 
-_DECODABLE = [n for n in STREAMS if n not in EXTRA_SPECS]
+_DECODABLE = [n for n in STREAMS if n not in EXTRA_SPECS and n != "GPS2_RAW"]
+"""GPS2_RAW never has a payload here (one GPS receiver; see test_mavlink_link_features)."""
 
 
 @pytest.mark.parametrize("name", sorted({*_DECODABLE, "HEARTBEAT", "AUTOPILOT_VERSION", "FLIGHT_INFORMATION",
