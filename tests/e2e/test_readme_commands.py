@@ -48,6 +48,7 @@ BENCH_QUICK: dict[str, list[str]] = {
     "bench_can.py": ["--seconds", "0.2"],
     "bench_rc.py": ["--frames", "500", "--repeats", "1"],
     "bench_hil.py": ["--seconds", "1", "--runs", "1"],
+    "bench_dds.py": ["--seconds", "1"],
     "bench_modules.py": ["--seconds", "0.5"],
     "soak.py": ["--quick"],
 }
