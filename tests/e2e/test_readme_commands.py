@@ -51,6 +51,7 @@ BENCH_QUICK: dict[str, list[str]] = {
     "bench_dds.py": ["--seconds", "1"],
     "bench_modules.py": ["--seconds", "0.5"],
     "soak.py": ["--quick"],
+    "bench_signing.py": ["--frames", "500", "--repeats", "1"],
 }
 """Small sizes per benchmark script; a script the README lists must have an entry here."""
 
