@@ -96,6 +96,7 @@ class Scheduler:
     def run_for(self, duration_us: int, until: Callable[[], bool] | None = None) -> int:
         """Run ticks for ``duration_us`` of clock time (or until ``until()`` is true or
         ``stop()`` is called); returns the number of ticks run."""
+        self._start()
         end = self._next_tick_us + duration_us
         n = 0
         self._stop = False
@@ -133,7 +134,18 @@ class Scheduler:
                 break
         return n
 
+    def _start(self) -> None:
+        """Before the first tick of a real-time run: start from now, not from when the
+        scheduler was built (opening links and drivers takes time that is no overrun)."""
+        if self.stats.ticks == 0 and not self.clock.is_lockstep:
+            now = self.clock.now_us()
+            if now > self._next_tick_us:
+                for task in self._tasks:
+                    task.next_due_us = max(task.next_due_us, now)
+                self._next_tick_us = now
+
     def run_forever(self) -> None:
+        self._start()
         self._stop = False
         while not self._stop:
             self.run_tick()

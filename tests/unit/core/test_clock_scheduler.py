@@ -103,3 +103,29 @@ def test_lockstep_run_for_honours_until_and_stop():
     s.add(Stopper())
     n = s.run_for(1_000_000)
     assert log[-1] == ("a", 50_000) and n == (50_000 - 17_500) // 2500 + 1
+
+
+class SlowStartClock:
+    """A real-time-like clock that is already 50 ms in when the run starts."""
+
+    is_lockstep = False
+
+    def __init__(self) -> None:
+        self.t = 0
+
+    def now_us(self) -> int:
+        return self.t
+
+    def sleep_until_us(self, deadline_us: int) -> None:
+        self.t = max(self.t, deadline_us)
+
+
+def test_start_up_time_is_not_an_overrun():
+    clock = SlowStartClock()
+    log = []
+    s = Scheduler(clock, tick_hz=400)
+    s.add(Recorder("x", 400, log))
+    clock.t = 50_000                      # links and drivers took 50 ms to open
+    s.run_for(10_000)
+    assert s.stats.overruns == 0
+    assert [t for _, t in log] == [50_000, 52_500, 55_000, 57_500]
