@@ -14,7 +14,8 @@ device → one end of a pty pair; ``pwm+sysfs`` → a temp dir shaped like /sys/
 (``root=``); ``dronecan+socketcan://can0`` → python-can's virtual bus (no SocketCAN in this
 kernel); file arguments of ``fcu-emu params`` → temp files; a ``--config FILE.toml`` → a copy
 with the same substitutions and its state paths in the temp dir; ``fcu-emu service`` → its
-``--root`` in the temp dir (it never writes /etc). ``sim``/``bench`` runs get
+``--root`` in the temp dir (it never writes /etc); the ``.ulg`` of ``fcu-emu plot`` → the log of a
+short lockstep flight, its ``-o`` file → the temp dir. ``sim``/``bench`` runs get
 ``--duration`` and, unless the command sets its own links, a private ``--instance`` so they
 cannot collide with other tests' ports. Hardware that cannot be faked (an I2C bus, a pigpio
 daemon) must fail on the hardware, with the device named — never on the URL or an option.
@@ -27,6 +28,7 @@ import re
 import shlex
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -48,6 +50,7 @@ BENCH_QUICK: dict[str, list[str]] = {
     "bench_can.py": ["--seconds", "0.2"],
     "bench_rc.py": ["--frames", "500", "--repeats", "1"],
     "bench_hil.py": ["--seconds", "1", "--runs", "1"],
+    "bench_logger.py": ["--seconds", "2", "--runs", "1"],
     "bench_dds.py": ["--seconds", "1"],
     "bench_modules.py": ["--seconds", "0.5"],
     "soak.py": ["--quick"],
@@ -61,7 +64,7 @@ HARDWARE_ONLY = {
 }
 """URL prefix → what the error must name when the hardware is absent."""
 
-SUBCOMMANDS = ("sim", "bench", "params", "service")
+SUBCOMMANDS = ("sim", "bench", "params", "plot", "service")
 _FENCE = re.compile(r"```[a-z]*\n(.*?)```", re.S)
 _INLINE = re.compile(r"`([^`\n]+)`")
 _OPTION_EXAMPLE = re.compile(r"^--(mavlink|output|rc) '[^']+'$")
@@ -177,6 +180,18 @@ def _toml(value) -> str:
     return '"' + str(value).replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
+_FLIGHT_LOG: list[Path] = []
+
+
+def flight_log() -> Path:
+    """The log of a short lockstep flight (made once), for the README's ``fcu-emu plot`` lines."""
+    if not _FLIGHT_LOG:
+        from tests.scenario.logflight import fly_and_log
+
+        _FLIGHT_LOG.append(fly_and_log(Path(tempfile.mkdtemp(prefix="readme-log-")))[1])
+    return _FLIGHT_LOG[0]
+
+
 def prepare(argv: list[str], devices: Devices, index: int) -> list[str]:
     if argv[0].startswith("benchmarks/"):
         script = Path(argv[0]).name
@@ -196,6 +211,9 @@ def prepare(argv: list[str], devices: Devices, index: int) -> list[str]:
             args += ["--duration", "0.3"]
         if "--no-sitl-links" not in args and "--instance" not in args:
             args += ["--instance", str(60 + index)]
+    elif args[0] == "plot":
+        args = [str(flight_log()) if a.endswith(".ulg") else
+                str(devices.tmp / Path(a).name) if a.endswith((".png", ".html")) else a for a in args]
     elif args[0] == "params":
         files = {"OUT.params": devices.tmp / "out.params", "IN.params": devices.tmp / "in.params"}
         args = [str(files.get(a, a)) for a in args]
