@@ -342,6 +342,8 @@ def run_sim(args: argparse.Namespace) -> int:
     wall = time.monotonic() - t0
     if vehicle.params["EMU_DOC_STRICT"]:
         _say(vehicle.commander.doc_strict_summary())
+    for line in ros2.summary():
+        _say(f"  ROS 2   {line}")
     _say(f"fcu-emu {args.command}: stopped after {vehicle.now_us / 1e6:.1f} s simulated in {wall:.2f} s "
          f"({overrun_summary(stats.ticks, stats.overruns)}); outputs disarmed")
     return status

@@ -72,6 +72,17 @@ class Ros2Interface:
         for bridge in self.bridges:
             bridge.update(now_us)
 
+    def summary(self) -> list[str]:
+        """One line per transport: samples in and out and what was counted as bad input."""
+        out = []
+        for b in self.bridges:
+            st, ts = b.stats, b.transport.stats
+            out.append(f"{b.transport.description.split(',')[0]}: {st.received} samples in "
+                       f"({st.malformed} malformed, {st.nan_samples} with NaN, {st.zero_timestamps} "
+                       f"stamped 0, {st.future_timestamps} in the future, {ts.dropped} dropped), "
+                       f"{ts.written} out; {ts.wrong_type_writers} writers of another type")
+        return out
+
     def close(self) -> None:
         for tr in self.transports:
             tr.close()

@@ -23,7 +23,16 @@ from tests.e2e.conftest import ROOT, start_sim, stop_sim
 pytest.importorskip("cyclonedds")
 pytestmark = pytest.mark.e2e
 
-SIH = ("--airframe", "10040", "--no-sitl-links")
+def _sih() -> tuple[str, ...]:
+    """SIH quad, no SITL ports (other tests use them): one private MAVLink link instead (start_sim
+    returns once the banner's MAVLink line is out)."""
+    return ("--airframe", "10040", "--no-sitl-links", "--mavlink", f"udpin://127.0.0.1:{_free_udp_port()}")
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
 
 
 def _domain() -> int:
@@ -58,7 +67,7 @@ def _wait_banner(proc: subprocess.Popen, timeout: float = 30.0) -> list[str]:
 
 
 def _run(sim_args: tuple[str, ...], module: str, *client_args: str) -> tuple[dict, str]:
-    proc = start_sim(*SIH, *sim_args, "--duration", "120")
+    proc = start_sim(*_sih(), *sim_args, "--duration", "120")
     banner: list[str] = []
     try:
         banner = _wait_banner(proc)
@@ -116,7 +125,7 @@ def test_writer_of_another_type_on_a_served_topic_is_ignored_and_reported() -> N
     from drivers.dds.idl import idl_type
 
     domain = _domain()
-    proc = start_sim(*SIH, "--dds", f"domain={domain}", "--duration", "60")
+    proc = start_sim(*_sih(), "--dds", f"domain={domain}", "--duration", "60")
     banner: list[str] = []
     try:
         banner = _wait_banner(proc)
@@ -133,6 +142,53 @@ def test_writer_of_another_type_on_a_served_topic_is_ignored_and_reported() -> N
     finally:
         out = "".join(banner) + stop_sim(proc)
     assert "DDS writer on rt/fmu/in/trajectory_setpoint has type px4_msgs::msg::dds_::VehicleCommand_" in out
+    assert "stopped after" in out
+
+
+def test_bad_input_over_dds_is_counted_and_the_vehicle_carries_on() -> None:
+    """Malformed CDR (truncated), an XCDR2-encoded sample, NaN fields, a far-future timestamp on
+    the real DDS path: dropped / passed / capped as PX4 does, counted in the exit summary. The
+    XCDR2 sample never reaches the bridge: the reader takes XCDR1 only, so DDS drops it."""
+    from cyclonedds._clayer import ddspy_write
+    from cyclonedds.domain import Domain, DomainParticipant
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.topic import Topic
+
+    from drivers.dds.cyclone import loopback_config
+    from drivers.dds.idl import idl_type
+    from fcu.dds.cdr import codec
+
+    domain = _domain()
+    proc = start_sim(*_sih(), "--dds", f"domain={domain}", "--duration", "60")
+    banner: list[str] = []
+    try:
+        banner = _wait_banner(proc)
+        dom = Domain(domain, loopback_config())
+        dp = DomainParticipant(domain)
+        cls = idl_type("TrajectorySetpoint")
+        w = DataWriter(dp, Topic(dp, "rt/fmu/in/trajectory_setpoint", cls))
+        deadline = time.monotonic() + 15
+        while not w.get_matched_subscriptions() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        c = codec("TrajectorySetpoint")
+        good = c.encode(c.defaults())
+        for raw in (good[:24], b"\x00\x07\x00\x00" + good[4:]):
+            ddspy_write(w._ref, raw)
+            time.sleep(0.05)
+        nan = float("nan")
+        w.write(cls(timestamp=0, position=[nan] * 3, velocity=[nan] * 3, acceleration=[nan] * 3,
+                    jerk=[nan] * 3, yaw=nan, yawspeed=nan))
+        w.write(cls(timestamp=(time.time_ns() // 1000) * 10, position=[0.0] * 3, velocity=[nan] * 3,
+                    acceleration=[nan] * 3, jerk=[nan] * 3, yaw=0.0, yawspeed=nan))
+        time.sleep(1.0)
+        assert proc.poll() is None  # still running
+        del w, dp, dom
+    finally:
+        out = "".join(banner) + stop_sim(proc)
+    print(out)
+    summary = next(line for line in out.splitlines() if "samples in (" in line)
+    # in: truncated (malformed), all-NaN (stamped 0), far future (NaN velocity = not controlled)
+    assert "3 samples in (1 malformed, 2 with NaN, 1 stamped 0, 1 in the future" in summary, summary
     assert "stopped after" in out
 
 
