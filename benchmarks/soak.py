@@ -111,7 +111,6 @@ MAVSDK_CLIENT = textwrap.dedent('''
     import asyncio, sys, time
     from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
     from mavsdk.asyncio.plugins.action import ActionAsync
-    from mavsdk.asyncio.plugins.core import CoreAsync
     from mavsdk.asyncio.plugins.offboard import OffboardAsync, PositionNedYaw
     from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
 
@@ -131,15 +130,15 @@ MAVSDK_CLIENT = textwrap.dedent('''
         system = await sdk.first_autopilot(timeout_s=60.0)
         log("CONNECTED", system is not None)
         tel, act = TelemetryAsync(system), ActionAsync(system)
-        off, core = OffboardAsync(system), CoreAsync(system)
+        off = OffboardAsync(system)
         await first(tel.subscribe_health(), lambda h: h.is_global_position_ok and h.is_home_position_ok)
         await act.arm()
         await off.set_position_ned(PositionNedYaw(0.0, 0.0, -5.0, 0.0))
         await off.start()
         log("OFFBOARD")
         async def watch():
-            async for c in core.subscribe_connection_state():
-                log("CONNECTION", c.is_connected)
+            async for connected in system.is_connected_state():
+                log("CONNECTION", connected)
         asyncio.ensure_future(watch())
         while True:
             await asyncio.sleep(10)

@@ -81,7 +81,7 @@ class RealTimeClock:
         remaining = target - mono()
         if remaining > self.spin_ns:
             wake = target - self.spin_ns
-            time.sleep((wake - mono()) / 1e9)
+            time.sleep((remaining - self.spin_ns) / 1e9)
             if self.adaptive:
                 self._record(mono() - wake)
         while mono() < target:
