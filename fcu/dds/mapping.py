@@ -137,6 +137,10 @@ def _att_sp_euler(sp: VehicleAttitudeSetpoint) -> dict:
     return {"roll_body": r, "pitch_body": p, "yaw_body": y}
 
 
+def _gps_no_heading(_gps: SensorGps) -> dict:
+    return {"heading": _NAN, "heading_offset": _NAN}  # no dual-antenna heading (PX4: NaN)
+
+
 MAPPINGS: dict[str, Mapping] = {m.px4_type: m for m in (
     # /fmu/in
     Mapping("OffboardControlMode", OffboardControlMode),
@@ -161,7 +165,7 @@ MAPPINGS: dict[str, Mapping] = {m.px4_type: m for m in (
     Mapping("BatteryStatus", BatteryStatus),
     Mapping("VehicleCommandAck", VehicleCommandAck),
     Mapping("VehicleLandDetected", VehicleLandDetected),
-    Mapping("SensorGps", SensorGps),
+    Mapping("SensorGps", SensorGps, extra_out=_gps_no_heading),
 )}
 """px4_msgs type name → its mapping."""
 
