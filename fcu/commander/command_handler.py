@@ -40,10 +40,12 @@ CMD_DO_SET_ACTUATOR = 187
 
 ANSWERED_BY_MAVLINK: frozenset[int] = frozenset({512, 511, 510, 520, 519, 410, 528, 525})
 """Commands the MAVLink module answers itself; never ACKed by the commander."""
+CMD_DO_CHANGE_SPEED = 178
 CMD_DO_SET_MISSION_CURRENT = 224
 CMD_INJECT_FAILURE = 420
-ANSWERED_ELSEWHERE: frozenset[int] = frozenset({CMD_DO_SET_MISSION_CURRENT, CMD_INJECT_FAILURE})
-"""Commands another module answers: DO_SET_MISSION_CURRENT the navigator; INJECT_FAILURE the
+ANSWERED_ELSEWHERE: frozenset[int] = frozenset({CMD_DO_CHANGE_SPEED, CMD_DO_SET_MISSION_CURRENT,
+                                                CMD_INJECT_FAILURE})
+"""Commands another module answers: DO_CHANGE_SPEED, DO_SET_MISSION_CURRENT the navigator; INJECT_FAILURE the
 MAVLink receiver (DENIED while SYS_FAILURE_EN = 0), then the failure injector / simulator."""
 
 FORCE_MAGIC = 21196

@@ -15,6 +15,9 @@ publishes its ``trajectory_setpoint`` (PX4 ``flight_mode_manager`` + the navigat
   navigator) set the current item. ``mission_result`` carries validity and progress (published
   on change) for the commander and MISSION_CURRENT / MISSION_ITEM_REACHED; the mission's Return
   item and DO_SET_HOME go to the commander as internal ``vehicle_command``.
+* MAV_CMD_DO_CHANGE_SPEED (param2 m/s > 0; else the default) sets the horizontal cruise speed
+  of the auto tasks (Hold's reposition, Return, Mission, Orbit's approach) until the next mode
+  change; ACK ACCEPTED (the navigator answers it, as in PX4).
 * ORBIT runs :class:`fcu.navigation.tasks.orbit.Orbit`; DO_ORBIT applies its parameters (the
   commander switches the mode) and ``orbit_status`` is published while it runs.
 * The navigator part of NAV_TAKEOFF (param7 altitude, m AMSL), DO_REPOSITION (param5/6/7 lat,
@@ -63,6 +66,7 @@ from fcu.params import Parameters, UnknownParameter
 
 CMD_NAV_TAKEOFF = 22
 CMD_DO_ORBIT = 34
+CMD_DO_CHANGE_SPEED = 178
 CMD_DO_CHANGE_ALTITUDE = 186
 CMD_DO_REPOSITION = 192
 CMD_DO_SET_MISSION_CURRENT = 224
@@ -113,8 +117,12 @@ class FlightModeManager:
         self._instance = 0
         self._feasibility_key: tuple = ()
         self._result_key: tuple = ()
+        self.cruise_override = math.nan
+        """m/s from MAV_CMD_DO_CHANGE_SPEED (NaN = MPC_XY_CRUISE); cleared on a mode change."""
 
     def param(self, name: str) -> float | int:
+        if name == "MPC_XY_CRUISE" and math.isfinite(self.cruise_override):
+            return self.cruise_override
         try:
             return self._params[name]
         except UnknownParameter:
@@ -139,6 +147,12 @@ class FlightModeManager:
                 self._pending_reposition = (lpos.x, lpos.y, z, math.nan)
             elif c.command == CMD_DO_ORBIT:
                 self._pending_orbit = (c.param1, c.param2, c.param3, c.param4, c.param5, c.param6, c.param7)
+            elif c.command == CMD_DO_CHANGE_SPEED:
+                # PX4 navigator: param2 > 0 sets the cruise speed of the auto modes, else default
+                self.cruise_override = c.param2 if math.isfinite(c.param2) and c.param2 > 0 else math.nan
+                self._bus.publish(t.vehicle_command_ack, VehicleCommandAck(
+                    c.timestamp_us, c.command, int(VehicleCmdResult.ACCEPTED), target_system=c.source_system,
+                    target_component=c.source_component, from_external=c.from_external))
             elif c.command == CMD_MISSION_START and math.isfinite(c.param1) and c.param1 >= 0:
                 self.mission.set_current(int(c.param1))
             elif c.command == CMD_DO_SET_MISSION_CURRENT:
@@ -235,6 +249,8 @@ class FlightModeManager:
         key = (status.nav_state, status.armed, status.failsafe and status.nav_state == NavState.AUTO_LOITER)
         task = self.tasks.get(status.nav_state) if status.armed else None
         if key != self._active_key:
+            if self._active_key is not None and key[0] != self._active_key[0]:
+                self.cruise_override = math.nan
             previous = self.active
             self._active_key = key
             self.active = task

@@ -310,3 +310,38 @@ def test_do_jump_to_itself_and_out_of_range_jumps_do_not_hang_the_mission(fast_r
     assert math.hypot(s.pos.x - 10, s.pos.y) < 1.5
     assert (6, "Mission finished, loitering") in s.statustexts()
     assert s.status.armed
+
+
+def test_do_change_speed_sets_the_cruise_speed_of_a_reposition(scenario):
+    s = scenario
+    _takeoff(s)
+    assert [a.result for a in s.command(178, 1, 2.0, -1)] == [ACCEPTED]
+    lat, lon = PROJ.reproject(30.0, 0.0)
+    assert [a.result for a in s.command(CMD_DO_REPOSITION, -1, 1, 0, NAN, lat, lon, HOME[2] + 10)] == \
+        [ACCEPTED]
+    speeds = []
+    for _ in range(100):
+        s.run(0.1)
+        speeds.append(math.hypot(s.pos.vx, s.pos.vy))
+    assert 1.8 < max(speeds) < 2.4
+    assert s.pos.x > 15.0
+
+
+def test_a_stored_mission_can_be_started_after_a_restart(tmp_path):
+    path = tmp_path / "mission.json"
+    s = Scenario(VehicleConfig(mission_file=path))
+    try:
+        assert upload(s, [item(NAV_TAKEOFF, alt=5), item(NAV_WAYPOINT, 10, 0, alt=5, p2=1.0)]) == 0
+        s.run(0.5)
+    finally:
+        s.close()
+    s = Scenario(VehicleConfig(mission_file=path))
+    try:
+        s.run(1.0)
+        assert [a.result for a in s.command(CMD_MISSION_START, 0, 1)] == [ACCEPTED]
+        tr = Track(s)
+        assert tr.run(40.0, until=lambda: s.status.nav_state == NavState.AUTO_LOITER)
+        tr.run(0.5)
+        assert tr.seqs == [0, 1]
+    finally:
+        s.close()
