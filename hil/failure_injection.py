@@ -10,8 +10,12 @@ are accepted. The estimator then loses what the sensor fed it and PX4's reaction
 (e.g. GPS off: dead reckoning for EKF2_NOAID_TOUT, then no global position → the failsafe's
 mode fallback).
 
-Not handled here (UNSUPPORTED): motors (101: the built-in dynamics has no per-motor failure
-yet), battery (100), RC signal (104), MAVLink signal (105), servos, airspeed, flow, distance.
+Motors (101, PX4 SITL's motor failure): OFF stops motor ``instance`` (1-based; 0 = all) in the
+simulated dynamics, OK runs it again; other types UNSUPPORTED. The control allocator does not
+react (PX4's CA_FAILURE_MODE needs the failure detector's motor-failure report, not built here).
+
+Not handled here (UNSUPPORTED): battery (100), RC signal (104), MAVLink signal (105), servos,
+airspeed, flow, distance.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from fcu.commander.failure_injector import (
     FAILURE_UNIT_SENSOR_GPS,
     FAILURE_UNIT_SENSOR_GYRO,
     FAILURE_UNIT_SENSOR_MAG,
+    FAILURE_UNIT_SYSTEM_MOTOR,
     FailureHandler,
 )
 
@@ -60,10 +65,30 @@ def _has(module, sensor: str) -> bool:
     return name.startswith(sensor)
 
 
-def sensor_failure_handlers(modules: Iterable[object]) -> dict[int, FailureHandler]:
-    """Failure unit → handler for the sensor models among ``modules`` that have the sensor."""
+MAX_MOTORS = 12
+
+
+def motor_failure_handler(dynamics) -> FailureHandler:
+    """Motor off / ok through ``dynamics.motor_stop_mask`` (a :class:`hil.dynamics.module.DynamicsModule`)."""
+    def handle(failure_type: int, instance: int) -> bool:
+        if failure_type not in (FAILURE_TYPE_OK, FAILURE_TYPE_OFF) or not 0 <= instance <= MAX_MOTORS:
+            return False
+        bits = (1 << MAX_MOTORS) - 1 if instance == 0 else 1 << (instance - 1)
+        if failure_type == FAILURE_TYPE_OFF:
+            dynamics.motor_stop_mask |= bits
+        else:
+            dynamics.motor_stop_mask &= ~bits
+        return True
+    return handle
+
+
+def sensor_failure_handlers(modules: Iterable[object], dynamics=None) -> dict[int, FailureHandler]:
+    """Failure unit → handler for the sensor models among ``modules`` that have the sensor, and
+    for the motors of ``dynamics`` when given."""
     modules = list(modules)
     out: dict[int, FailureHandler] = {}
+    if dynamics is not None and hasattr(dynamics, "motor_stop_mask"):
+        out[FAILURE_UNIT_SYSTEM_MOTOR] = motor_failure_handler(dynamics)
     for unit, sensor in _SENSORS.items():
         for m in modules:
             if _has(m, sensor):

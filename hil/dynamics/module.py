@@ -49,6 +49,8 @@ class DynamicsModule:
         self._param_gen = params.generation
         self.config_error: str | None = None
         """Why the last parameter change could not be applied (the old constants stay)."""
+        self.motor_stop_mask = 0
+        """Motors (bit i = motor i + 1) that produce nothing: MAV_CMD_INJECT_FAILURE motor off."""
 
     def update(self, now_us: int) -> None:
         if self.params.generation != self._param_gen:
@@ -73,6 +75,9 @@ class DynamicsModule:
         else:
             msg = self._motors.latest
             motors = msg.control if msg is not None else ()
+            if self.motor_stop_mask and motors:
+                mask = self.motor_stop_mask
+                motors = tuple(0.0 if mask >> i & 1 else m for i, m in enumerate(motors))
             msg = self._servos.latest
             servos = msg.control if msg is not None else ()
         step = self.model.step
