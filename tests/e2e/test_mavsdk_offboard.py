@@ -79,6 +79,8 @@ async def fly_offboard():
         # Turn to face east (yaw 90°), then fly "forward" in the body frame: must go east.
         await offboard.set_position_ned(PositionNedYaw(moved.north_m, moved.east_m, -5.0, 90.0))
         await first(telemetry.subscribe_heading(), lambda h: abs(h.heading_deg - 90.0) < 5.0, 15)
+        # the x500 (4001) has only rotor drag: let it settle from the 2 m/s leg before the next
+        await wait_position(telemetry, moved.north_m, moved.east_m, -5.0, 0.3, 15)
         start = await position_ned(telemetry)
         await offboard.set_velocity_body(VelocityBodyYawspeed(2.0, 0.0, 0.0, 0.0))
         await asyncio.sleep(3.0)
