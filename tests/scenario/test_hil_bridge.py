@@ -135,7 +135,7 @@ def test_lockstep_is_deterministic(bridged) -> None:
 
 
 def test_late_sensor_does_not_move_time_and_a_simulator_that_does_not_wait(bridged) -> None:
-    b = bridged("tcp", timeout=1.0)
+    b = bridged("tcp", timeout=3.0)
 
     def script(sim: FakeSimulator) -> None:
         sim.open()
@@ -163,7 +163,7 @@ def test_late_sensor_does_not_move_time_and_a_simulator_that_does_not_wait(bridg
 
 
 def test_disconnect_then_reconnect(bridged) -> None:
-    b = bridged("tcp", timeout=0.3)
+    b = bridged("tcp")  # the loss comes from the closed connection, at once
     marks: dict[str, object] = {}
 
     def script(sim: FakeSimulator) -> None:
@@ -206,7 +206,7 @@ def test_without_lockstep_real_time_and_one_reply_per_sensor() -> None:
     from hil.runner import SimulatedVehicle, VehicleConfig
 
     sim = FakeSimulator.listen(dt_us=DT)
-    link = SimulatorLink(SimulatorURL.parse(f"tcp://127.0.0.1:{sim.port}?lockstep=0&timeout=0.5"))
+    link = SimulatorLink(SimulatorURL.parse(f"tcp://127.0.0.1:{sim.port}?lockstep=0&timeout=3"))
     said: list[str] = []
     vehicle = SimulatedVehicle(RealTimeClock(), VehicleConfig(), world=simulator_world(link, said.append))
     n = 300  # 1.2 s: the estimation source is announced after 1 s

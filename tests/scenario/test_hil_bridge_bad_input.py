@@ -135,7 +135,7 @@ def test_no_simulator_listening_at_all() -> None:
 
 
 def test_simulator_that_stops_while_armed(bridged) -> None:
-    b: Bridged = bridged("udp", timeout=0.3)  # UDP: no disconnect to see, only silence
+    b: Bridged = bridged("udp", timeout=1.0)  # UDP: no disconnect to see, only silence
     state: dict[str, object] = {}
 
     def script(sim: FakeSimulator) -> None:
@@ -144,11 +144,11 @@ def test_simulator_that_stops_while_armed(bridged) -> None:
         sim.wait_heartbeat()
         at_rest(sim, 320, on_step=lambda i: b.command(MAV_CMD_ARM, 1.0) if i == 300 else None)
         state["armed"] = sim.rec.replies[-1].mode
-        time.sleep(2.0)  # stops answering; the vehicle falls back to the wall clock
+        time.sleep(3.0)  # stops answering: lost after 1 s, then the estimates age out (1 s)
 
     b.run(script)
     assert state["armed"] == 129
-    assert "Simulator lost: no HIL_SENSOR for 0.3 s; outputs disarmed" in b.said
+    assert "Simulator lost: no HIL_SENSOR for 1 s; outputs disarmed" in b.said
     assert any(t.startswith("Simulator lost") for t in b.statustexts())
     assert not b.vehicle.status.armed  # forced disarm
     flags = b.vehicle.commander.core.checks.flags

@@ -18,7 +18,8 @@ DT = 4000
 class Bridged:
     """A vehicle whose world is a FakeSimulator, plus a MAVLink client on a UDP link."""
 
-    def __init__(self, role: str = "tcp", timeout: float = 0.4, params: dict | None = None) -> None:
+    def __init__(self, role: str = "tcp", timeout: float = 3.0, params: dict | None = None) -> None:
+        # a generous timeout: a loaded CI machine must not make a slow step look like a loss
         if role == "tcp":
             self.sim = FakeSimulator.listen(dt_us=DT)
             url = f"tcp://127.0.0.1:{self.sim.port}"
