@@ -170,6 +170,9 @@ class SimulatorClock:
     samples received so far (``source.send_replies()``: the due ticks have run, so the outputs
     are final) and wait for the next sample, which sets the time. So each HIL_SENSOR advances
     time, the ticks due by then run, then its reply goes out, exactly as PX4's lockstep loop.
+    Ticks stay on the scheduler's grid: the tick at deadline d runs once a sample at t >= d has
+    arrived and already sees that sample (the bridge stamps it min(t, d)), so every reply is
+    computed from its own HIL_SENSOR (a 250 Hz simulator gets 1 or 2 ticks of 2.5 ms per step).
 
     Time starts at 0 with the first sample (the first tick waits for it, as PX4's startup waits
     for the first HIL_SENSOR), so a run is reproducible whatever the wall clock does. If no
