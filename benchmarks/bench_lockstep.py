@@ -5,9 +5,13 @@ UDP loopback: the GCS link to a port nobody reads, the offboard link to a pymavl
 through: boot, arm in Offboard, a 5 m climb and hover, the client streaming a setpoint at 20 Hz
 and reading everything it is sent (raw bytes; ``--decode`` also parses them with pymavlink,
 which costs the client ~10 µs per tick — the client's cost, not the emulator's). Prints the
-median of several runs. ``--no-links``: one onboard link only.
+median of several runs. ``--no-links``: one onboard link only. ``--airframes 4001,10040``: the
+same run once per airframe in turn (4001: PX4 SITL's gz x500, the default; 10040: SIH's quad),
+each airframe's median printed, so the vehicle models' costs compare
+within one run.
 
     .venv/bin/python benchmarks/bench_lockstep.py [--seconds 30] [--runs 5] [--no-links] [--decode]
+        [--airframes 4001,10040]
 """
 
 from __future__ import annotations
@@ -74,14 +78,45 @@ def one_run(seconds: float, with_links: bool, instance: int, decode: bool) -> tu
     return sim / wall, z, received
 
 
+def compare_airframes(args: argparse.Namespace) -> None:
+    """``--airframes``: alternate the airframes run by run; print each one's median."""
+    global SimulatedVehicle
+    from dataclasses import replace
+
+    from hil.runner import VehicleConfig
+
+    base = SimulatedVehicle
+    airframes = [int(a) for a in args.airframes.split(",")]
+    speeds: dict[int, list[float]] = {a: [] for a in airframes}
+    try:
+        for i in range(args.runs):
+            for k, airframe in enumerate(airframes):
+                def with_airframe(clock, config=None, _a=airframe, **kw):
+                    return base(clock, replace(config or VehicleConfig(), airframe=_a), **kw)
+                SimulatedVehicle = with_airframe
+                rtf, z, _ = one_run(args.seconds, not args.no_links, 20 + i * len(airframes) + k, args.decode)
+                speeds[airframe].append(rtf)
+                print(f"run {i + 1} airframe {airframe}: {rtf:7.1f}x real time (z = {z:.2f} m)")
+    finally:
+        SimulatedVehicle = base
+    for airframe, v in speeds.items():
+        print(f"airframe {airframe}: median {statistics.median(v):.1f}x real time "
+              f"(min {min(v):.1f}, max {max(v):.1f}, {args.runs} runs of {args.seconds:g} s)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--airframes", default=None, metavar="N,M",
+                    help="run these airframes in turn (e.g. 4001,10040) and compare their medians")
     ap.add_argument("--no-links", action="store_true", help="only the client's link, no SITL links")
     ap.add_argument("--decode", action="store_true",
                     help="the client also decodes every message with pymavlink (counts its cost too)")
     args = ap.parse_args()
+    if args.airframes:
+        compare_airframes(args)
+        return
     speeds = []
     for i in range(args.runs):
         rtf, z, received = one_run(args.seconds, not args.no_links, 20 + i, args.decode)
