@@ -46,6 +46,7 @@ from fcu.params.airframe import airframe_path, airframe_sim_model, apply_param_f
 from fcu.params.storage import ParamAutosave, snapshot_baseline
 from fcu.rc.modules import ManualControlModule, RcUpdateModule
 from fcu.scheduler import Scheduler
+from hil.clock import RealTimeClock
 from hil.dynamics.base import VehicleModel
 from hil.startup import SimulatedWorld, StartContext, UnsupportedVehicleType, World, autopilot_apps
 from hil.vehicles.entry import VehicleEntry
@@ -220,6 +221,12 @@ class SimulatedVehicle:
         self.mavlink = MavlinkEndpoint(bus, params, list(links), signing_key_file=key_file,
                                        time_us=clock.now_us, start_timestamp=timestamp_of_unix(time.time()))
         self.output = OutputModule(bus, params, list(outputs)) if outputs else None
+        if not isinstance(clock, RealTimeClock):
+            # Off real time (lockstep, a simulator's time) nobody waits on the wall clock between
+            # two ticks: the stall watchdog of each output measures the run's own time.
+            for out in outputs:
+                if hasattr(out, "use_clock"):
+                    out.use_clock(lambda: clock.now_us() * 1e-6)
         rotor_outputs = lambda: getattr(self.model, "motor_outputs", ())  # noqa: E731
         self.esc_log = EscLogModule(bus, esc_log, motor_speeds=rotor_outputs) if esc_log is not None else None
         self.rc_inputs = [RcInputModule(bus, rx, rate_hz=RC_INPUT_RATE_HZ) for rx in rc_inputs]

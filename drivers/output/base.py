@@ -309,7 +309,11 @@ class OutputDriver:
             with self._lock:
                 if self.closed:
                     return
-                now = self._clock()
+                try:
+                    now = self._clock()
+                except Exception as exc:  # noqa: BLE001 - a broken clock is a stall: disarm
+                    self._count_error(exc)
+                    now = math.inf
                 if not self.stalled and now - self._last_update_s >= timeout:
                     self._watchdog_write()
                     self.stalled = True

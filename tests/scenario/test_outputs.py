@@ -97,9 +97,9 @@ class Recorder:
         self.escs = escs
         self.bus = None
         self.driver = None
-        """The output driver; frames seen in a tick during which its (wall-clock) stall watchdog
-        wrote are listed in ``watchdog_ticks`` — a lockstep run may pause longer than 50 ms of
-        wall time, and then the watchdog rightly sends the disarmed values."""
+        """The output driver; ticks during which its stall watchdog wrote are listed in
+        ``watchdog_ticks`` (in lockstep the watchdog measures the run's time, so a pause of the
+        machine between ticks is no stall and the list stays empty)."""
         self.watchdog_ticks: set[int] = set()
         self._watchdog_writes = 0
         self.raw: list[tuple[int, tuple[float, ...] | None, list[int]]] = []
@@ -182,9 +182,8 @@ def test_lockstep_flight_rawcommand_follows_px4_scaling_and_esc_status_comes_bac
         # PX4's output_limit leaves INIT at most INIT_TIME_US after the first arming
         flight = [r for r in rec.raw[n_armed:] if r[0] >= t_armed + INIT_TIME_US + 5000]
         assert len(flight) >= 5.4 * 390  # one RawCommand per 400 Hz output cycle
-        for t, u, cmds in flight:
-            if t in rec.watchdog_ticks:
-                continue
+        assert not rec.watchdog_ticks  # a lockstep run never stalls in its own time
+        for _t, u, cmds in flight:
             assert u is not None and len(cmds) == 4
             for k in range(4):
                 assert abs(cmds[k] - expected_raw(u[k])) <= 0.5 + 1e-6, (u[k], cmds[k])

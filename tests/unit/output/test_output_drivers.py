@@ -84,6 +84,8 @@ def test_dronecan_stream_rates_and_contents(can_rig):
     assert drv.node_id == 7
     bus = Bus()
     mod = OutputModule(bus, p, [drv])
+    t = 0
+    drv.use_clock(lambda: t * 1e-6)  # stalls measured on this test's time, not the machine's
     for k in range(1000):  # 1 kHz for 1 s of emulator time
         t = k * 1000
         bus.publish(actuator_motors, ActuatorMotors(t, control=(0.5,) * 4 + (NAN,) * 8))
@@ -227,6 +229,8 @@ def test_dronecan_motor_test_while_disarmed(can_rig):
     drv = open_output(f"dronecan+virtual://{ch}?arm=1", params=p)
     bus = Bus()
     mod = OutputModule(bus, p, [drv])
+    t = 0
+    drv.use_clock(lambda: t * 1e-6)  # stalls measured on this test's time, not the machine's
     for k in range(40):
         t = k * 2500
         if k % 10 == 0:  # QGC's motor slider repeats the command
@@ -245,6 +249,8 @@ def test_direct_actuator_servo_reaches_dronecan(can_rig):
     drv = open_output(f"dronecan+virtual://{ch}?arm=1", params=p)
     bus = Bus()
     mod = OutputModule(bus, p, [drv])
+    t = 0
+    drv.use_clock(lambda: t * 1e-6)  # stalls measured on this test's time, not the machine's
     for k in range(100):
         t = k * 2500
         bus.publish(actuator_servos, ActuatorServos(t, control=(-0.5, 0.25) + (NAN,) * 13))
