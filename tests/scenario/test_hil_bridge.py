@@ -72,6 +72,8 @@ def test_lockstep_handshake_time_and_one_reply_per_sensor(bridged, role) -> None
     assert (g.latitude_deg, g.altitude_msl_m, g.eph, g.epv, g.fix_type) == pytest.approx(
         (47.397742, 488.0, 0.3, 0.4, 3))
     assert "Estimation: sensors (attitude: IMU + mag, position: HIL_GPS + baro)" in b.said
+    est = b.vehicle.estimator  # the same estimator path as the built-in world's sensor models
+    assert (est.imu_source, est.position_source) == ("sensors", "sensors")
     assert b.link.stats.bad_frames == 0 and b.link.stats.time_backwards == 0
 
 
@@ -228,6 +230,8 @@ def test_without_lockstep_real_time_and_one_reply_per_sensor() -> None:
         assert len(replies) == n == link.stats.sensors
         assert all(r.flags == 0 and r.mode == 1 for r in replies)  # no lockstep flag
         assert "Estimation: ground truth (HIL_STATE_QUATERNION; the simulator sends no HIL_GPS)" in said
+        assert vehicle.params["EMU_EKF_SRC"] == 1  # auto put on ground truth: no HIL_GPS
+        assert (vehicle.estimator.imu_source, vehicle.estimator.position_source) == ("groundtruth",) * 2
     finally:
         vehicle.close()
         sim.close()
