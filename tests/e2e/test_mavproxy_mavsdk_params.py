@@ -9,6 +9,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -19,47 +20,84 @@ pytestmark = pytest.mark.e2e
 MAVPROXY = Path(sys.executable).with_name("mavproxy.py")
 
 
-def _mavproxy(workdir: Path, script: list[tuple[str, float]], timeout_s: float = 60.0) -> str:
-    """Run MAVProxy as a GCS on udpin 14550, feeding ``script`` (command, seconds to wait
-    after it) on stdin; return everything it printed."""
-    proc = subprocess.Popen(
-        [str(MAVPROXY), "--master=udpin:127.0.0.1:14550", "--default-modules=param",
-         f"--state-basedir={workdir}", "--nowait"],
-        cwd=workdir, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        for line, wait_s in script:
-            proc.stdin.write(line + "\n")
-            proc.stdin.flush()
-            time.sleep(wait_s)
-        out, _ = proc.communicate(timeout=timeout_s)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    return out
+class MavProxy:
+    """MAVProxy as a GCS on udpin 14550 (the README's command, on loopback), driven like a user
+    at its prompt: each step sends a command and waits for what it must print (generous
+    timeouts; nothing depends on how fast the machine is)."""
+
+    def __init__(self, workdir: Path) -> None:
+        self.proc = subprocess.Popen(
+            [str(MAVPROXY), "--master=udpin:127.0.0.1:14550", "--default-modules=param",
+             f"--state-basedir={workdir}", "--nowait"],
+            cwd=workdir, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.out: list[str] = []
+        self._reader = threading.Thread(target=lambda: self.out.extend(iter(self.proc.stdout.readline, "")),
+                                        daemon=True)
+        self._reader.start()
+
+    def text(self) -> str:
+        return "".join(self.out)
+
+    def send(self, line: str) -> None:
+        self.proc.stdin.write(line + "\n")
+        self.proc.stdin.flush()
+
+    def expect(self, pattern: str, timeout_s: float = 60.0, after: int = 0) -> re.Match:
+        """The first match of ``pattern`` (multiline) in the output from character ``after``."""
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            m = re.compile(pattern, re.MULTILINE).search(self.text(), after)
+            if m:
+                return m
+            time.sleep(0.05)
+        raise AssertionError(f"MAVProxy never printed {pattern!r}:\n{self.text()[-3000:]}")
+
+    def show(self, name: str, want: str | None = None, timeout_s: float = 30.0) -> str:
+        """``param show NAME`` (repeated until it shows ``want``, if given); the value shown."""
+        end = time.monotonic() + timeout_s
+        while True:
+            mark = len(self.text())
+            self.send(f"param show {name}")
+            value = self.expect(rf"^(?:\S*> )*{name}\s+(\S+)\s*$", timeout_s, mark).group(1)
+            if want is None or value == want or time.monotonic() > end:
+                return value
+            time.sleep(0.5)
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            try:
+                self.proc.stdin.close()
+            except OSError:
+                pass
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
 
 
-def _shown(out: str, name: str) -> list[str]:
-    return re.findall(rf"^(?:\S*> )*{name}\s+(\S+)\s*$", out, flags=re.MULTILINE)
-
-
+@pytest.mark.sitl_ports
 @pytest.mark.skipif(shutil.which(str(MAVPROXY)) is None, reason="mavproxy not installed")
 def test_mavproxy_param_fetch_and_set(sim_process, tmp_path):
-    out = _mavproxy(tmp_path, [
-        ("param fetch", 12.0),
-        ("param show MIS_TAKEOFF_ALT", 0.3), ("param show SYS_AUTOSTART", 0.3),
-        ("param show COM_DISARM_LAND", 0.3), ("param show MAV_SYS_ID", 0.3),
-        ("param set MPC_XY_VEL_MAX 11.5", 1.0), ("param set COM_FLTMODE1 4", 1.0),
-        ("param fetch", 12.0),
-        ("param show MPC_XY_VEL_MAX", 0.3), ("param show COM_FLTMODE1", 0.5),
-    ])
-    assert re.search(r"Received \d{3,} parameters", out), out[-3000:]
-    assert _shown(out, "MIS_TAKEOFF_ALT")[:1] == ["2.5"], out[-3000:]
-    assert _shown(out, "SYS_AUTOSTART")[:1] == ["4001"]
-    assert _shown(out, "COM_DISARM_LAND")[:1] == ["2.0"]
-    assert _shown(out, "MAV_SYS_ID")[:1] == ["1"]
-    assert _shown(out, "MPC_XY_VEL_MAX")[-1:] == ["11.5"]
-    assert _shown(out, "COM_FLTMODE1")[-1:] == ["4"]
+    gcs = MavProxy(tmp_path)
+    try:
+        gcs.send("param fetch")
+        gcs.expect(r"Received \d{3,} parameters", 90.0)
+        assert gcs.show("MIS_TAKEOFF_ALT") == "2.5"
+        assert gcs.show("SYS_AUTOSTART") == "4001"
+        assert gcs.show("COM_DISARM_LAND") == "2.0"
+        assert gcs.show("MAV_SYS_ID") == "1"
+        gcs.send("param set MPC_XY_VEL_MAX 11.5")
+        gcs.send("param set COM_FLTMODE1 4")
+        assert gcs.show("MPC_XY_VEL_MAX", want="11.5") == "11.5"  # the vehicle's PARAM_VALUE echo
+        assert gcs.show("COM_FLTMODE1", want="4") == "4"
+        mark = len(gcs.text())
+        gcs.send("param fetch")
+        gcs.expect(r"Received \d{3,} parameters", 90.0, mark)
+        assert gcs.show("MPC_XY_VEL_MAX") == "11.5"  # read back from the vehicle
+        assert gcs.show("COM_FLTMODE1") == "4"  # an INT32 shown as an integer (bytewise encoding)
+    finally:
+        gcs.close()
 
 
 def test_mavsdk_param_plugin_reads_and_writes(sim_process):

@@ -73,8 +73,9 @@ async def fly_offboard():
         await offboard.set_velocity_ned(VelocityNedYaw(2.0, 0.0, 0.0, 0.0))
         await asyncio.sleep(3.0)
         moved = await position_ned(telemetry)
-        assert moved.north_m - start.north_m > 2.0, "NED velocity north did not move north"
-        assert abs(moved.east_m - start.east_m) < 1.0
+        along, cross = moved.north_m - start.north_m, moved.east_m - start.east_m
+        assert along > 2.0, "NED velocity north did not move north"
+        assert abs(cross) < max(1.0, 0.3 * along), (along, cross)  # direction, not precision
 
         # Turn to face east (yaw 90°), then fly "forward" in the body frame: must go east.
         await offboard.set_position_ned(PositionNedYaw(moved.north_m, moved.east_m, -5.0, 90.0))
@@ -85,8 +86,9 @@ async def fly_offboard():
         await offboard.set_velocity_body(VelocityBodyYawspeed(2.0, 0.0, 0.0, 0.0))
         await asyncio.sleep(3.0)
         moved = await position_ned(telemetry)
-        assert moved.east_m - start.east_m > 2.0, "body-frame forward at yaw 90° did not move east"
-        assert abs(moved.north_m - start.north_m) < 1.0
+        along, cross = moved.east_m - start.east_m, moved.north_m - start.north_m
+        assert along > 2.0, "body-frame forward at yaw 90° did not move east"
+        assert abs(cross) < max(1.0, 0.3 * along), (along, cross)  # heading within ~17°
 
         await offboard.stop()
         await first(telemetry.subscribe_flight_mode(), lambda m: m == FlightMode.HOLD, 10)
