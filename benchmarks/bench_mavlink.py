@@ -30,6 +30,7 @@ from fcu.mavlink.streams import SITL_GCS_OVERRIDES_HZ, SPECS
 from fcu.msg import topics
 from fcu.msg.actuators import ActuatorMotors
 from fcu.msg.estimate import VehicleAttitude, VehicleGlobalPosition, VehicleLocalPosition
+from fcu.msg.sensors import SensorGps
 from fcu.msg.status import HomePosition, VehicleStatus
 from fcu.params import Parameters
 
@@ -113,6 +114,8 @@ def bench_encode(name: str, reps: int, repeats: int) -> float:
     bus.publish(topics.home_position, HomePosition(0, lat=47.0, lon=8.0, alt=490.0, valid_hpos=True,
                                                    valid_alt=True))
     bus.publish(topics.actuator_motors, ActuatorMotors(0, control=(0.5,) * 4 + (float("nan"),) * 8))
+    bus.publish(topics.sensor_gps, SensorGps(0, latitude_deg=47.0, longitude_deg=8.0, altitude_msl_m=500.0,
+                                             fix_type=3, satellites_used=10, eph=0.5, epv=0.8))
     enc, send, flush, spec = ep.streamer.encoder.encode, link.send_payload, link.flush, SPECS[name]
     runs = []
     for _ in range(repeats):
