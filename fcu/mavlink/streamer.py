@@ -115,8 +115,8 @@ class MavlinkStreamer:
                     self._send_statustext(link, entry.severity, entry.text)
         if self._ack_sub.updated():
             while (ack := self._ack_sub.update()) is not None:
-                if ack.command >= VEHICLE_CMD_PX4_INTERNAL_START:
-                    continue
+                if ack.command >= VEHICLE_CMD_PX4_INTERNAL_START or not ack.from_external:
+                    continue  # PX4 sends COMMAND_ACK only for commands that came over MAVLink
                 param2 = max(-_I32, min(_I32 - 1, int(ack.result_param2)))
                 payload = _COMMAND_ACK.pack(ack.command & 0xFFFF, int(ack.result) & 0xFF,
                                             int(ack.result_param1) & 0xFF, param2,
