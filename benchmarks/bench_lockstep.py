@@ -8,10 +8,14 @@ which costs the client ~10 µs per tick — the client's cost, not the emulator'
 median of several runs. ``--no-links``: one onboard link only. ``--airframes 4001,10040``: the
 same run once per airframe in turn (4001: PX4 SITL's gz x500, the default; 10040: SIH's quad),
 each airframe's median printed, so the vehicle models' costs compare
-within one run.
+within one run. ``--compare-sensors``: each run is done twice, alternating, with the built-in
+world's sensor models + the sensor-fed estimator (the default) and without them (ground-truth
+estimator, EMU_EKF_SRC 1, as before the sensor models); both medians are printed, and the
+process CPU time per tick too (steadier than wall time on a shared machine).
 
     .venv/bin/python benchmarks/bench_lockstep.py [--seconds 30] [--runs 5] [--no-links] [--decode]
         [--airframes 4001,10040]
+        [--compare-sensors]
 """
 
 from __future__ import annotations
@@ -26,8 +30,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from fcu.mavlink import open_link  # noqa: E402
 from fcu.mavlink.endpoint import EndpointConfig  # noqa: E402
+from hil import startup  # noqa: E402
 from hil.clock import LockstepClock  # noqa: E402
-from hil.runner import SimulatedVehicle  # noqa: E402
+from hil.runner import SimulatedVehicle, VehicleConfig  # noqa: E402
 from tests.scenario.harness import Client  # noqa: E402
 
 
@@ -41,14 +46,24 @@ def drain(sock) -> int:
             return n
 
 
-def one_run(seconds: float, with_links: bool, instance: int, decode: bool) -> tuple[float, float, int]:
+def one_run(seconds: float, with_links: bool, instance: int, decode: bool,
+            sensors: bool = True, cpu_us: list[float] | None = None) -> tuple[float, float, int]:
+    """Speed (sim s per wall s), final z, bytes the client received; ``cpu_us`` gets the
+    process CPU time per simulated tick (µs) appended."""
     if with_links:
         links = EndpointConfig.sitl(instance).open()
         api = links[1]
     else:
         api = open_link("udp://127.0.0.1:0", "onboard")
         links = [api]
-    vehicle = SimulatedVehicle(LockstepClock(), links=links)
+    saved = list(startup.SENSOR_MODULES)
+    if not sensors:
+        startup.SENSOR_MODULES[:] = saved[:2]  # ground truth + battery only
+    try:
+        config = VehicleConfig(params={} if sensors else {"EMU_EKF_SRC": 1})
+        vehicle = SimulatedVehicle(LockstepClock(), config, links=links)
+    finally:
+        startup.SENSOR_MODULES[:] = saved
     client = Client(("127.0.0.1", api.transport.local_address[1]))
     mav = client.mav
     sp = mav.set_position_target_local_ned_encode(0, 1, 1, 1, 3576, 0, 0, -5, 0, 0, 0, 0, 0, 0, 0, 0)
@@ -61,6 +76,7 @@ def one_run(seconds: float, with_links: bool, instance: int, decode: bool) -> tu
     client.send(mav.command_long_encode(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0))
     client.poll()
     t0 = time.perf_counter()
+    c0 = time.process_time()
     sim0 = vehicle.now_us
     received = 0
     for _ in range(round(seconds * 20)):
@@ -71,6 +87,8 @@ def one_run(seconds: float, with_links: bool, instance: int, decode: bool) -> tu
         else:
             received += drain(client.sock)
     wall = time.perf_counter() - t0
+    if cpu_us is not None:
+        cpu_us.append((time.process_time() - c0) / max(1e-9, (vehicle.now_us - sim0) / 2500.0) * 1e6)
     sim = (vehicle.now_us - sim0) / 1e6
     z = vehicle.local_position.z
     vehicle.close()
@@ -113,7 +131,29 @@ def main() -> None:
     ap.add_argument("--no-links", action="store_true", help="only the client's link, no SITL links")
     ap.add_argument("--decode", action="store_true",
                     help="the client also decodes every message with pymavlink (counts its cost too)")
+    ap.add_argument("--compare-sensors", action="store_true",
+                    help="also run without the sensor models (ground-truth estimator), alternating")
     args = ap.parse_args()
+    if args.compare_sensors:
+        both: dict[bool, list[float]] = {True: [], False: []}
+        cpu: dict[bool, list[float]] = {True: [], False: []}
+        label = {True: "sensor models + sensor estimator", False: "ground-truth estimator, no sensors"}
+        for i in range(args.runs):
+            for sensors in (False, True):
+                rtf, z, _ = one_run(args.seconds, not args.no_links, 20 + 2 * i + sensors, args.decode,
+                                    sensors, cpu[sensors])
+                both[sensors].append(rtf)
+                print(f"run {i + 1} {label[sensors]}: {rtf:7.1f}x, {cpu[sensors][-1]:.1f} µs CPU/tick "
+                      f"(z = {z:.2f} m)")
+        for sensors in (False, True):
+            v = both[sensors]
+            print(f"{label[sensors]}: median {statistics.median(v):.1f}x (min {min(v):.1f}, "
+                  f"max {max(v):.1f}), median {statistics.median(cpu[sensors]):.1f} µs CPU/tick")
+        loss = 1.0 - statistics.median(both[True]) / statistics.median(both[False])
+        extra = statistics.median(cpu[True]) / statistics.median(cpu[False]) - 1.0
+        print(f"cost of the sensor path: {100.0 * loss:.1f} % of the lockstep speed, "
+              f"+{100.0 * extra:.1f} % CPU per tick")
+        return
     if args.airframes:
         compare_airframes(args)
         return

@@ -193,7 +193,7 @@ class EstimatorModule:
                 self._gt_lpos.get()
                 self._gt_gpos.get()
             fusion.add_gps(ch.latest)
-        att = fusion.attitude_step(now_us)
+        att = fusion.attitude_step(now_us) if now_us >= fusion.next_step_us else None
         if att is not None:
             if faults:
                 att = est.attitude(att, now_us)

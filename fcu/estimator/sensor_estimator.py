@@ -86,7 +86,8 @@ class SensorEstimator:
         self._n_a = 0
         self._mag: tuple[float, float, float] | None = None
         self._last_step_us: int | None = None
-        self._next_step_us: int | None = None
+        self.next_step_us = 0
+        """When the next attitude step is due (µs; 0 = at the first sample)."""
         self._last_gyro_us = -(1 << 62)
         self._last_accel_us = -(1 << 62)
         self._prev_rates: tuple[float, float, float] | None = None
@@ -157,14 +158,13 @@ class SensorEstimator:
     def attitude_step(self, now_us: int) -> VehicleAttitude | None:
         """Run the filters if an attitude step is due and both IMU sensors delivered; returns
         the ``vehicle_attitude`` to publish, or None."""
-        nxt = self._next_step_us
-        if nxt is not None and now_us < nxt:
+        nxt = self.next_step_us
+        if now_us < nxt:
             return None
         if self._n_g == 0 or self._n_a == 0 or not self.imu_alive(now_us):
             return None
-        self._next_step_us = (now_us if nxt is None else nxt) + self.attitude_period_us
-        if self._next_step_us <= now_us:
-            self._next_step_us = now_us + self.attitude_period_us
+        nxt = (now_us if nxt == 0 else nxt) + self.attitude_period_us
+        self.next_step_us = nxt if nxt > now_us else now_us + self.attitude_period_us
         ig, ia = 1.0 / self._n_g, 1.0 / self._n_a
         gyro = (self._sgx * ig, self._sgy * ig, self._sgz * ig)
         accel = (self._sax * ia, self._say * ia, self._saz * ia)

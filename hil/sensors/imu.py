@@ -85,10 +85,13 @@ class ImuSimModule:
         root_rate = math.sqrt(self.rate_hz)
         self._gauss = Gauss(rng)
         g = self._gauss
-        table = GaussTable(rng)
-        self._table, self._bits = table.table, table.bits
         self._sg = noise.gyro_density * root_rate
         self._sa = noise.accel_density * root_rate
+        table = GaussTable(rng)
+        self._bits = table.bits
+        self._ta = tuple(self._sa * x for x in table.table)
+        """The normal table scaled to each sensor's white-noise σ."""
+        self._tg = tuple(self._sg * x for x in table.table)
         dt = 1.0 / BIAS_STEP_HZ
         self._gyro_bias = [GaussMarkov(noise.gyro_bias_sigma, noise.gyro_bias_tau_s, dt,
                                        noise.gyro_turn_on_sigma * g()) for _ in range(3)]
@@ -97,9 +100,9 @@ class ImuSimModule:
         self._bg = tuple(b.x for b in self._gyro_bias)
         self._ba = tuple(b.x for b in self._accel_bias)
         self._bias_every = max(1, round(self.rate_hz / BIAS_STEP_HZ))
-        self._count = 0
+        self._count = self._bias_every
         force = getattr(model, "specific_force_frd", None)
-        self._force = force if callable(force) else None
+        self._force = force if callable(force) else (lambda: _specific_force(model))
         self._accel_pub = bus.advertise(sensor_accel)
         self._gyro_pub = bus.advertise(sensor_gyro)
         self._accel_mode = self._gyro_mode = FAILURE_OK
@@ -134,32 +137,28 @@ class ImuSimModule:
         self._ba = (ab[0].step(n3), ab[1].step(n4), ab[2].step(n5))
 
     def update(self, now_us: int) -> None:
-        self._count += 1
-        if self._count >= self._bias_every:
-            self._count = 0
+        self._count -= 1
+        if self._count <= 0:
+            self._count = self._bias_every
             self._step_bias()
         r = self._bits(72)
-        t = self._table
-        mode = self._accel_mode
-        if mode is FAILURE_OK:
-            force = self._force
-            fx, fy, fz = force() if force is not None else _specific_force(self.model)
-            s = self._sa
+        if self._accel_mode is FAILURE_OK:
+            t = self._ta
+            fx, fy, fz = self._force()
             bx, by, bz = self._ba
             self._accel_pub.publish(SensorAccel(
-                now_us, now_us, DEVICE_ID_ACCEL, fx + bx + s * t[r & 4095],
-                fy + by + s * t[(r >> 12) & 4095], fz + bz + s * t[(r >> 24) & 4095], IMU_TEMPERATURE_C, 0))
-        elif mode == FAILURE_STUCK:
+                now_us, now_us, DEVICE_ID_ACCEL, fx + bx + t[r & 4095], fy + by + t[(r >> 12) & 4095],
+                fz + bz + t[(r >> 24) & 4095], IMU_TEMPERATURE_C, 0))
+        elif self._accel_mode == FAILURE_STUCK:
             self._republish(self._accel_pub, SensorAccel, DEVICE_ID_ACCEL, now_us)
-        mode = self._gyro_mode
-        if mode is FAILURE_OK:
+        if self._gyro_mode is FAILURE_OK:
+            t = self._tg
             wx, wy, wz = self.model.rates_frd
-            s = self._sg
             bx, by, bz = self._bg
             self._gyro_pub.publish(SensorGyro(
-                now_us, now_us, DEVICE_ID_GYRO, wx + bx + s * t[(r >> 36) & 4095],
-                wy + by + s * t[(r >> 48) & 4095], wz + bz + s * t[(r >> 60) & 4095], IMU_TEMPERATURE_C, 0))
-        elif mode == FAILURE_STUCK:
+                now_us, now_us, DEVICE_ID_GYRO, wx + bx + t[(r >> 36) & 4095], wy + by + t[(r >> 48) & 4095],
+                wz + bz + t[(r >> 60) & 4095], IMU_TEMPERATURE_C, 0))
+        elif self._gyro_mode == FAILURE_STUCK:
             self._republish(self._gyro_pub, SensorGyro, DEVICE_ID_GYRO, now_us)
 
     @staticmethod
