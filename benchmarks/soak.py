@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -252,6 +253,10 @@ def verdict(samples: list[Sample], args: argparse.Namespace, realtime: bool) -> 
     return 0 if ok else 1
 
 
+def _interrupt(signum, _frame) -> None:
+    raise KeyboardInterrupt
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="mode", required=True)
@@ -268,6 +273,7 @@ def main() -> int:
         p.add_argument("--quick", action="store_true",
                        help="a smoke run of a few seconds (no MAVSDK, exit 0 whatever the verdict)")
     args = ap.parse_args()
+    signal.signal(signal.SIGTERM, _interrupt)  # 'kill PID' ends the run with its verdict
     if args.quick:
         args.sim_hours, args.sample_min = 20 / 3600, 5 / 60
         args.minutes, args.sample_s, args.no_mavsdk = 3 / 60, 1.0, True
