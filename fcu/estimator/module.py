@@ -165,10 +165,6 @@ class EstimatorModule:
         est = self.estimator
         fusion = self.fusion
         faults = est._faults
-        ch = self._c_accel
-        if ch.generation != self._accel_gen:
-            self._accel_gen = ch.generation
-            fusion.add_accel(ch.latest)
         ch = self._c_gyro
         if ch.generation != self._gyro_gen:
             self._gyro_gen = ch.generation
@@ -193,7 +189,13 @@ class EstimatorModule:
                 self._gt_lpos.get()
                 self._gt_gpos.get()
             fusion.add_gps(ch.latest)
-        att = fusion.attitude_step(now_us) if now_us >= fusion.next_step_us else None
+        att = None
+        if now_us >= fusion.next_step_us:
+            ch = self._c_accel
+            if ch.generation != self._accel_gen:
+                self._accel_gen = ch.generation
+                fusion.add_accel(ch.latest)
+            att = fusion.attitude_step(now_us)
         if att is not None:
             if faults:
                 att = est.attitude(att, now_us)

@@ -5,9 +5,10 @@ samples (the built-in world's sensor models or the external-simulator bridge):
 
 * **Rates** (every gyro sample, IMU_GYRO_RATEMAX): gyro − estimated bias; the derivative is
   the sample difference low-passed at IMU_DGYRO_CUTOFF (30 Hz, PX4 ``vehicle_angular_velocity``).
-* **Attitude** (every 1/IMU_INTEG_RATE s, from the mean of the gyro/accel samples since the last
-  step): :class:`fcu.estimator.attitude_filter.AttitudeFilter` (Mahony) with the newest mag
-  sample, tilt-aided by the velocity fusion once GNSS is fused. Needs both gyro and accel: with
+* **Attitude** (every 1/IMU_INTEG_RATE s, from the mean of the gyro samples since the last step
+  and of the accel samples given, the module gives the newest one per step):
+  :class:`fcu.estimator.attitude_filter.AttitudeFilter` (Mahony) with the newest mag sample,
+  tilt-aided by the velocity fusion once GNSS is fused. Needs both gyro and accel: with
   either missing for :data:`IMU_TIMEOUT_US` nothing is published (PX4's ekf2 runs on the IMU).
 * **Position** (predicted every second attitude step, i.e. EKF2_PREDICT_US's 100 Hz, with the
   mean specific force of both; published every :data:`POSITION_PERIOD_US`):
