@@ -133,7 +133,7 @@ class MulticopterHoverThrustEstimator:
     variance is < 0.001 (and, to become valid, the test ratio < 1) for 2 s; every fusion is
     published. Otherwise validity is dropped (one invalid message with NaN values is published
     when it was valid) and, while disarmed, the filter is reset to MPC_THR_HOVER ± HTE_HT_ERR_INIT.
-    The estimate is bounded to MPC_THR_HOVER ± HTE_THR_RANGE (within [0, 0.8] / [0.2, 0.9]).
+    The estimate is bounded to MPC_THR_HOVER ± HTE_THR_RANGE (within [0.1, 0.8] / [0.2, 0.9]).
     """
 
     name = "mc_hover_thrust_estimator"
@@ -174,7 +174,7 @@ class MulticopterHoverThrustEstimator:
         self._err_init = err
         e.gate_size = p["HTE_ACC_GATE"]
         hover, rng = p["MPC_THR_HOVER"], p["HTE_THR_RANGE"]
-        e.hover_thr_min = _clamp(hover - rng, 0.0, 0.8)
+        e.hover_thr_min = _clamp(hover - rng, 0.1, 0.8)  # 0.1 floor: PX4 PR #28365 (never 0 %)
         e.hover_thr_max = _clamp(hover + rng, 0.2, 0.9)
         self._vz_thr = p["HTE_VZ_THR"]
         self._vxy_thr = p["HTE_VXY_THR"]

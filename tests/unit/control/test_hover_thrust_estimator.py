@@ -137,3 +137,12 @@ def test_update_hover_thrust_keeps_the_thrust_of_the_current_setpoint():
     c.update(0.0)
     assert c.hover_thrust == 0.73
     assert c.thr_sp[2] == pytest.approx(before, abs=1e-9)
+
+
+def test_range_follows_mpc_thr_hover_and_never_reaches_zero():
+    bus, params, hte = _rig()
+    assert (hte.ekf.hover_thr_min, hte.ekf.hover_thr_max) == pytest.approx((0.4, 0.8))
+    params.set("MPC_THR_HOVER", 0.2)
+    params.set("HTE_THR_RANGE", 0.4)
+    _tick(bus, hte, 10_000, 0.2, 0.2, 0.0)
+    assert (hte.ekf.hover_thr_min, hte.ekf.hover_thr_max) == pytest.approx((0.1, 0.6))
