@@ -17,6 +17,15 @@ The example connects with ``udpin://0.0.0.0:14540`` (PX4 SITL's offboard port, w
 sim`` sends to); the flight is measured from ODOMETRY (NED velocity and attitude, 30 Hz) on an
 extra MAVLink link of the emulator to this test, timed against the example's own printed phase
 lines. Real time: about 70 s.
+
+Known result (2026-12-19, 2-vCPU VM shared with other jobs, 15-26 % of the real-time ticks
+overrun): this test fails. The example's first phase climbs at 1 m/s for only 5 s from arming;
+PX4's spool-up (1 s) and takeoff ramp (3 s) with the x500's hover command 0.73 against 4001's
+MPC_THR_HOVER 0.60 lift it off at ≈ 3 s, so it peaks at ≈ 0.7 m, sinks while the velocity
+integrator takes over the hover-thrust error (the estimator starts only above 1 m), touches down,
+is detected landed and, with vz = 0 setpoints, never takes off again (PX4's takeoff logic). In
+lockstep (``tests/scenario``-style, no overruns) the same setpoints keep it 5 cm above ground and
+the circles are flown at 4.55 m/s forward / 4.51 m/s sideways.
 """
 
 from __future__ import annotations
