@@ -29,6 +29,10 @@ Sources (values copied as numbers, behaviour re-described, no code taken):
   (150 / 1000 in 4001), the disarmed value SIM_GZ_EC_DISn (0) when stopped (disarmed, NaN or a
   negative command); the gz mixer has no arming ramp.
 
+Hover: the command that holds the x500 is 0.728 (ω = 769 rad/s through 150 + 850·u); 4001's
+MPC_THR_HOVER 0.60 is about the hover *thrust fraction* m·g / (4·motorConstant·1000²) = 0.59, so
+PX4 (and this emulator) flies 4001 on its hover-thrust estimator once in the air.
+
 What gz simulates and this model reproduces: the body is base_link + the four rotor links
 (total 2.0643 kg; the rotors add their mass and, by the parallel-axis theorem, inertia; a
 spinning rotor's own inertia is averaged about its axis), i.e. the centre of mass is 1.9 mm above
