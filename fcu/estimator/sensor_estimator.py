@@ -94,6 +94,8 @@ class SensorEstimator:
         self._prev_rates: tuple[float, float, float] | None = None
         self._prev_gyro_us = 0
         self._deriv = (0.0, 0.0, 0.0)
+        self._d_dt_us = 0
+        self._d_gain = self._d_inv = 0.0
         self.projection: MapProjection | None = None
         self.ref_alt = 0.0
         self.ref_timestamp_us = 0
@@ -130,15 +132,20 @@ class SensorEstimator:
         t = m.timestamp_sample_us or m.timestamp_us
         self._last_gyro_us = t
         bx, by, bz = self.att.bias
-        r = (gx - bx, gy - by, gz - bz)
+        rx, ry, rz = r = (gx - bx, gy - by, gz - bz)
         prev = self._prev_rates
-        if prev is not None and t > self._prev_gyro_us:
-            dt = (t - self._prev_gyro_us) * 1e-6
-            a = dt / (dt + self._d_alpha_dt)
-            inv = 1.0 / dt
+        t_prev = self._prev_gyro_us
+        if prev is not None and t > t_prev:
+            if t - t_prev != self._d_dt_us:
+                self._d_dt_us = t - t_prev
+                dt = (t - t_prev) * 1e-6
+                self._d_gain = dt / (dt + self._d_alpha_dt)
+                self._d_inv = 1.0 / dt
+            a, inv = self._d_gain, self._d_inv
+            px, py, pz = prev
             d0, d1, d2 = self._deriv
-            self._deriv = d = (d0 + a * ((r[0] - prev[0]) * inv - d0), d1 + a * ((r[1] - prev[1]) * inv - d1),
-                               d2 + a * ((r[2] - prev[2]) * inv - d2))
+            self._deriv = d = (d0 + a * ((rx - px) * inv - d0), d1 + a * ((ry - py) * inv - d1),
+                               d2 + a * ((rz - pz) * inv - d2))
         else:
             d = self._deriv
         self._prev_rates = r

@@ -18,8 +18,10 @@ and the tests arm within a second of boot, before a large gyro bias could be lea
 noise (0.5–1.7 m/s², 0.03–0.14 rad/s with thrust) models vibration and is much larger; PX4's gz
 x500 IMU has no noise at all.
 
-The sample rate is IMU_GYRO_RATEMAX (400 Hz default): one accel and one gyro sample per tick,
-timestamp_sample = the tick's time. Earth rate (7.3e-5 rad/s) is not added (SIH adds it).
+The gyro samples at IMU_GYRO_RATEMAX (400 Hz default, one sample per tick: the rate loop's input),
+the accelerometer at IMU_INTEG_RATE (200 Hz default, every second tick: the rate at which PX4's
+estimator receives it, as ``vehicle_imu``, and at which this one uses it); timestamp_sample =
+the tick's time. Earth rate (7.3e-5 rad/s) is not added (SIH adds it).
 Failures per sensor: :meth:`ImuSimModule.inject_failure` ("accel" | "gyro", "off" | "stuck" |
 "ok").
 """
@@ -82,11 +84,15 @@ class ImuSimModule:
         self.model = model
         self.noise = noise = noise if noise is not None else ImuNoise()
         self.rate_hz = float(params["IMU_GYRO_RATEMAX"]) if "IMU_GYRO_RATEMAX" in params else 400.0
+        integ = float(params["IMU_INTEG_RATE"]) if "IMU_INTEG_RATE" in params else 200.0
+        self._accel_every = max(1, round(self.rate_hz / min(integ, self.rate_hz)))
+        self.accel_rate_hz = self.rate_hz / self._accel_every
+        self._accel_count = 1
         root_rate = math.sqrt(self.rate_hz)
         self._gauss = Gauss(rng)
         g = self._gauss
         self._sg = noise.gyro_density * root_rate
-        self._sa = noise.accel_density * root_rate
+        self._sa = noise.accel_density * math.sqrt(self.accel_rate_hz)
         table = GaussTable(rng)
         self._bits = table.bits
         self._ta = tuple(self._sa * x for x in table.table)
@@ -142,15 +148,21 @@ class ImuSimModule:
             self._count = self._bias_every
             self._step_bias()
         r = self._bits(72)
-        if self._accel_mode is FAILURE_OK:
+        self._accel_count -= 1
+        if self._accel_count > 0:
+            pass
+        elif self._accel_mode is FAILURE_OK:
+            self._accel_count = self._accel_every
             t = self._ta
             fx, fy, fz = self._force()
             bx, by, bz = self._ba
             self._accel_pub.publish(SensorAccel(
                 now_us, now_us, DEVICE_ID_ACCEL, fx + bx + t[r & 4095], fy + by + t[(r >> 12) & 4095],
                 fz + bz + t[(r >> 24) & 4095], IMU_TEMPERATURE_C, 0))
-        elif self._accel_mode == FAILURE_STUCK:
-            self._republish(self._accel_pub, SensorAccel, DEVICE_ID_ACCEL, now_us)
+        else:
+            self._accel_count = self._accel_every
+            if self._accel_mode == FAILURE_STUCK:
+                self._republish(self._accel_pub, SensorAccel, DEVICE_ID_ACCEL, now_us)
         if self._gyro_mode is FAILURE_OK:
             t = self._tg
             wx, wy, wz = self.model.rates_frd

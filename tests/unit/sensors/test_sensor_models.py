@@ -46,13 +46,13 @@ def collect(bus, topic, module, n: int, period_us: int = TICK):
 def test_imu_at_rest_reads_minus_g_with_the_configured_noise():
     bus, params, model, rng = rig()
     imu = ImuSimModule(bus, params, model, rng)
-    acc = collect(bus, sensor_accel, imu, 4000)
-    assert len(acc) == 4000 and imu.rate_hz == 400.0
+    acc = collect(bus, sensor_accel, imu, 8000)
+    assert len(acc) == 4000 and imu.rate_hz == 400.0 and imu.accel_rate_hz == 200.0  # IMU_INTEG_RATE
     zs = [m.z for m in acc]
-    sigma = 0.004 * math.sqrt(400.0)  # density × √rate
+    sigma = 0.004 * math.sqrt(200.0)  # density × √rate
     assert statistics.fmean(zs) == pytest.approx(-G, abs=0.06)  # + the bias random walk
     assert statistics.pstdev(zs) == pytest.approx(sigma, rel=0.1)
-    assert acc[-1].timestamp_sample_us == acc[-1].timestamp_us == 3999 * TICK
+    assert acc[-1].timestamp_sample_us == acc[-1].timestamp_us == 7998 * TICK
 
 
 def test_gyro_has_a_turn_on_bias_and_white_noise():
@@ -89,17 +89,22 @@ def test_imu_failures_off_stuck_ok(sensor, topic):
     bus, params, model, rng = rig()
     imu = ImuSimModule(bus, params, model, rng, ImuNoise())
     sub = bus.subscribe(topic)
-    imu.update(0)
+
+    def step(k: int) -> None:  # two ticks: one accel sample (200 Hz), two gyro samples
+        imu.update(2 * k * TICK)
+        imu.update((2 * k + 1) * TICK)
+
+    step(0)
     first = sub.update()
     imu.inject_failure(sensor, "off")
-    imu.update(TICK)
+    step(1)
     assert sub.update() is None
     imu.inject_failure(sensor, "stuck")
-    imu.update(2 * TICK)
+    step(2)
     stuck = sub.update()
-    assert (stuck.x, stuck.y, stuck.z) == (first.x, first.y, first.z) and stuck.timestamp_us == 2 * TICK
+    assert (stuck.x, stuck.y, stuck.z) == (first.x, first.y, first.z) and stuck.timestamp_us >= 4 * TICK
     imu.inject_failure(sensor, "ok")
-    imu.update(3 * TICK)
+    step(3)
     assert sub.update().z != first.z
     with pytest.raises(ValueError):
         imu.inject_failure(sensor, "broken")
