@@ -33,8 +33,10 @@ def test_unknown_option_is_refused_before_anything_opens() -> None:
 
 
 def test_missing_extra_is_a_clear_error(monkeypatch) -> None:
-    monkeypatch.setitem(sys.modules, "cyclonedds", None)  # import fails as if not installed
-    monkeypatch.delitem(sys.modules, "drivers.dds.cyclone", raising=False)
+    for name in [m for m in sys.modules if m.startswith("cyclonedds.")] + ["cyclonedds"]:
+        monkeypatch.setitem(sys.modules, name, None)  # import fails as if not installed
+    for name in ("drivers.dds.cyclone", "drivers.dds.idl"):
+        monkeypatch.delitem(sys.modules, name, raising=False)
     with pytest.raises(RuntimeError, match=r"pip install 'fcu-emu\[ros2\]'"):
         open_ros2(_args("--dds"), Parameters(fcu_definitions()))
 
