@@ -145,7 +145,6 @@ class Logger:
         self._next_sync_us = 0
         self._stop_at_us = 0
         self._was_armed = False
-        self._ever_armed = False
         self._param_gen = -1
         self._param_values: dict[str, float | int] = {}
         self._status = bus.channel(topics.vehicle_status)
@@ -155,7 +154,6 @@ class Logger:
         self._text_pub = bus.advertise(topics.mavlink_log)
         self.subs = self._subscriptions(logged_topics(int(params["SDLOG_PROFILE"])))
         self._started_once = False
-        self._last_now = 0
         self._output_groups: dict[str, int] = {}
         self._batch: list[bytes] = []
 
@@ -225,7 +223,6 @@ class Logger:
         if self._stop_at_us and now_us >= self._stop_at_us:
             self.stop(now_us)
             return
-        self._last_now = now_us
         batch = self._batch
         if self.params.generation != self._param_gen and not self._stop_at_us:
             self._write_changed_params()
@@ -276,7 +273,6 @@ class Logger:
             return
         self._was_armed = armed
         if armed:
-            self._ever_armed = True
             first_arm = mode == SDLOG_MODE_FIRST_ARM_UNTIL_SHUTDOWN and not self._started_once
             if mode == SDLOG_MODE_ARMED or first_arm:
                 if self.writer is not None:
