@@ -267,15 +267,17 @@ class MavlinkFtp:
             except OSError as exc:
                 raise _oserror(exc) from None
         if op == Op.BURST_READ_FILE:
-            if req.session != 0 or s.fd < 0:
+            if req.session != 0 and s.fd < 0:  # PX4's test (session 0 without a file streams a NAK)
                 raise _Refused(Err.INVALID_SESSION)
             s.stream, s.stream_offset, s.stream_sent = True, req.offset, 0
             s.stream_seq, s.stream_target = req.seq + 1, target
             return req.session, b"", True
         if op == Op.WRITE_FILE:
-            if req.session != 0 or s.fd < 0:
+            if req.session != 0 and s.fd < 0:  # PX4's test; without a file the write fails (EBADF)
                 raise _Refused(Err.INVALID_SESSION)
             try:
+                if s.fd < 0:
+                    raise OSError(errno.EBADF, "no open file")
                 n = os.pwrite(s.fd, req.data[:req.size], req.offset)
             except OSError as exc:
                 raise _oserror(exc) from None
@@ -384,6 +386,8 @@ class MavlinkFtp:
         try:
             if offset >= s.file_size:
                 raise _Refused(Err.EOF)
+            if s.fd < 0:
+                raise OSError(errno.EBADF, "no open file")
             data = os.pread(s.fd, MAX_DATA, offset)
         except _Refused as exc:
             s.stream = False

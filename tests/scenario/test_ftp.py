@@ -163,6 +163,11 @@ def test_directories_and_listing_format(ftp, root):
 def test_sessions_and_px4_error_codes(ftp, root):
     assert ftp.nak(Op.READ_FILE, offset=0, size=10) == (Err.INVALID_SESSION,)
     assert ftp.nak(Op.TERMINATE_SESSION) == (Err.INVALID_SESSION,)
+    assert ftp.nak(Op.BURST_READ_FILE, session=3) == (Err.INVALID_SESSION,)
+    assert ftp.nak(Op.WRITE_FILE, b"x", session=3) == (Err.INVALID_SESSION,)
+    assert ftp.nak(Op.WRITE_FILE, b"x") == (Err.FAIL_ERRNO, errno.EBADF)  # PX4: session 0 tries the fd
+    (burst,) = ftp.raw(Op.BURST_READ_FILE, seconds=0.1)  # PX4 streams, and the stream ends at once
+    assert burst.opcode == Op.NAK and burst.req_opcode == Op.BURST_READ_FILE and burst.data[0] == Err.EOF
     assert ftp.nak(Op.OPEN_FILE_RO, b"/missing") == (Err.FILE_NOT_FOUND,)
     ftp.ok(Op.OPEN_FILE_RO, b"/log/2026-12-19/10_00_00.ulg")
     assert ftp.nak(Op.OPEN_FILE_RO, b"/log/2026-12-19/10_00_00.ulg") == (Err.NO_SESSIONS_AVAILABLE,)
