@@ -1,12 +1,16 @@
 """MAVSDK 4.1.0's log_files and ftp plugins against ``fcu-emu sim`` as a real process (issue 10
 §3): a log written from arming to disarming is listed and downloaded byte-identical, then
 erased; a file goes up and down over MAVLink FTP (plain and burst reads), is compared by CRC32,
-renamed and removed."""
+renamed and removed; MAVProxy's log module downloads a log byte-identical and its ftp module
+lists the root."""
 
 from __future__ import annotations
 
 import asyncio
 import os
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -108,3 +112,40 @@ def test_mavsdk_downloads_the_log_byte_identical_and_round_trips_a_file_over_ftp
         out = stop_sim(proc)
         print(out)
     assert "logs    " in out
+
+
+MAVPROXY_INSTANCE = 24
+
+
+def test_mavproxy_log_download_is_byte_identical_and_ftp_lists(tmp_path):
+    """MAVProxy 1.8.75's log module (``log list`` / ``log download``) and ftp module (``ftp list``).
+    (Its ``ftp get`` picks its own session ids, ArduPilot-style, and waits for them in the
+    answer; PX4 answers an open with session 0, so that command fails against PX4 as here.)"""
+    run_dir = tmp_path / "run"
+    log = run_dir / "log" / "2026-12-19" / "10_00_00.ulg"
+    log.parent.mkdir(parents=True)
+    log.write_bytes(os.urandom(7000) + b"end")
+    proc = start_sim("--log-dir", str(run_dir), "--instance", str(MAVPROXY_INSTANCE))
+    try:
+        assert proc.poll() is None, proc.startup_output
+        script = "".join(f"{cmd}\n" for cmd in (
+            "ftp list /log/2026-12-19", "log list", "log download 0 dl.ulg", "exit"))
+        port = 14540 + MAVPROXY_INSTANCE
+        mp = subprocess.Popen(
+            [sys.executable, "-m", "MAVProxy.mavproxy", f"--master=udpin:127.0.0.1:{port}",
+             f"--state-basedir={tmp_path}", "--default-modules=ftp,log"],
+            cwd=tmp_path, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not (tmp_path / "mav.tlog").exists():
+            time.sleep(0.5)
+        time.sleep(6)  # MAVProxy runs --cmd before it has seen the vehicle: feed stdin once it has
+        for line in script.splitlines():
+            mp.stdin.write(line + "\n")
+            mp.stdin.flush()
+            time.sleep(6 if line.startswith("log download") else 3)
+        out, _ = mp.communicate(timeout=30)
+    finally:
+        stop_sim(proc)
+    assert "10_00_00.ulg\t7003" in out, out
+    assert "numLogs 1" in out and "size 7003" in out, out
+    assert (tmp_path / "dl.ulg").read_bytes() == log.read_bytes(), out
