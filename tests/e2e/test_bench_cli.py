@@ -1,6 +1,6 @@
 """``fcu-emu bench`` as a real process driving a sysfs-PWM output (a temp dir shaped like
-/sys/class/pwm): QGC-style motor test over MAVLink moves the duty cycle; SIGTERM / SIGINT leave
-every channel at its disarmed duty; without ``arm=1`` the output never leaves disarmed. And a
+/sys/class/pwm): without ``arm=1`` the output never leaves disarmed (motor tests and every signal
+during one: tests/e2e/test_cli_safety.py, on the Pi rig file). And a
 DroneCAN bench rig: ``fcu-emu bench --output dronecan+slcan://PTY`` with a second process on the
 other end of a socat pty pair acting as 4 ESCs (tests/contract/fake_escs.py): the motor test
 reaches the ESCs as RawCommand, and their esc.Status comes back as MAVLink ESC_STATUS/ESC_INFO.
@@ -119,30 +119,6 @@ def wait_for(pred, seconds: float) -> bool:
             return True
         time.sleep(0.01)
     return pred()
-
-
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
-def test_bench_motor_test_then_signal_leaves_outputs_disarmed(tmp_path, sig):
-    make_sysfs_pwm(tmp_path)
-    gcs = Gcs()
-    proc, lines = start_bench(tmp_path, gcs, arm=True)
-    try:
-        assert "may arm" in lines[-1], lines
-        assert wait_for(lambda: duty_ns(tmp_path, 0) == DISARMED_NS, 5.0)  # starts disarmed
-        gcs.send(gcs.mav.heartbeat_encode(6, 8, 0, 0, 0, 4))
-        assert gcs.command(310, 0.5, 3.0, NAN, NAN, 1101.0) == 0  # Motor 1 at 50 % for 3 s
-        assert wait_for(lambda: duty_ns(tmp_path, 0) == 1_500_000, 2.0), duty_ns(tmp_path, 0)
-        assert duty_ns(tmp_path, 1) == DISARMED_NS
-        proc.send_signal(sig)
-        out, _ = proc.communicate(timeout=15)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        gcs.close()
-    assert proc.returncode == 128 + sig, out
-    assert "outputs disarmed" in out
-    assert [duty_ns(tmp_path, c) for c in range(4)] == [DISARMED_NS] * 4
 
 
 def test_bench_output_without_arm_option_stays_disarmed(tmp_path):
