@@ -54,15 +54,21 @@ SPEED = 5.0
 TOLERANCE = 0.15
 
 
-def example_path() -> Path:
+def examples_dir(name: str) -> Path:
+    """MAVSDK-Python's ``examples/`` (``MAVSDK_PYTHON_EXAMPLES``), skipping the test when it is not
+    set or lacks ``name``."""
     base = os.environ.get("MAVSDK_PYTHON_EXAMPLES")
     if not base:
         pytest.skip("MAVSDK_PYTHON_EXAMPLES is not set: no PyPI artifact of mavsdk 3.15.3 contains "
                     "examples/ (wheel only); clone MAVSDK-Python at tag 3.15.3 and point it at examples/")
-    path = Path(base) / EXAMPLE
-    if not path.is_file():
-        pytest.skip(f"{path} does not exist (MAVSDK_PYTHON_EXAMPLES must be MAVSDK-Python's examples/)")
-    return path
+    if not (Path(base) / name).is_file():
+        pytest.skip(f"{Path(base) / name} does not exist (MAVSDK_PYTHON_EXAMPLES must be MAVSDK-Python's "
+                    "examples/)")
+    return Path(base)
+
+
+def example_path() -> Path:
+    return examples_dir(EXAMPLE) / EXAMPLE
 
 
 def classic_mavsdk_python() -> Path:

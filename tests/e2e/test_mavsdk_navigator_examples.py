@@ -14,7 +14,6 @@ watched on an extra MAVLink link of the emulator to this test.
 from __future__ import annotations
 
 import math
-import os
 import socket
 import threading
 import time
@@ -25,24 +24,13 @@ from pymavlink.dialects.v20 import common as mavlink2
 
 from fcu.geo import MapProjection
 from tests.e2e.conftest import start_sim, stop_sim
-from tests.e2e.test_mavsdk_examples import classic_mavsdk_python, run_example
+from tests.e2e.test_mavsdk_examples import classic_mavsdk_python, examples_dir, run_example
 
 pytestmark = [pytest.mark.e2e, pytest.mark.sitl_ports]
 
 ORBIT_CENTER = (47.398036222362471, 8.5450146439425509)
 """do_orbit.py's centre."""
 AUTO_LAND, DESCEND = (4, 6), (4, 0)
-
-
-def examples_dir(name: str) -> Path:
-    base = os.environ.get("MAVSDK_PYTHON_EXAMPLES")
-    if not base:
-        pytest.skip("MAVSDK_PYTHON_EXAMPLES is not set: no PyPI artifact of mavsdk 3.15.3 contains "
-                    "examples/ (wheel only); clone MAVSDK-Python at tag 3.15.3 and point it at examples/")
-    if not (Path(base) / name).is_file():
-        pytest.skip(f"{Path(base) / name} does not exist (MAVSDK_PYTHON_EXAMPLES must be MAVSDK-Python's "
-                    "examples/)")
-    return Path(base)
 
 
 class Watcher(threading.Thread):
