@@ -53,10 +53,6 @@ def begin_shutdown() -> None:
     _state["shutting_down"] = True
 
 
-def shutting_down() -> bool:
-    return _state["shutting_down"]
-
-
 def reset_shutdown() -> None:
     """Back to the running state (for a process that starts another run, e.g. tests)."""
     _state["shutting_down"] = False
