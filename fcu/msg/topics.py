@@ -137,3 +137,8 @@ sensor_optical_flow = Topic("sensor_optical_flow", SensorOpticalFlow)
 from fcu.msg.hover_thrust import HoverThrustEstimate  # noqa: E402
 
 hover_thrust_estimate = Topic("hover_thrust_estimate", HoverThrustEstimate)
+
+# Navigator → fixed-wing / rover position controllers (fcu/navigation/navigator.py).
+from fcu.msg.position_setpoint import PositionSetpointTriplet  # noqa: E402
+
+position_setpoint_triplet = Topic("position_setpoint_triplet", PositionSetpointTriplet)
