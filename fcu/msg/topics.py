@@ -142,3 +142,8 @@ hover_thrust_estimate = Topic("hover_thrust_estimate", HoverThrustEstimate)
 from fcu.msg.position_setpoint import PositionSetpointTriplet  # noqa: E402
 
 position_setpoint_triplet = Topic("position_setpoint_triplet", PositionSetpointTriplet)
+
+# Airspeed selector → fixed-wing controllers.
+from fcu.msg.airspeed import AirspeedValidated  # noqa: E402
+
+airspeed_validated = Topic("airspeed_validated", AirspeedValidated)
