@@ -147,3 +147,20 @@ position_setpoint_triplet = Topic("position_setpoint_triplet", PositionSetpointT
 from fcu.msg.airspeed import AirspeedValidated  # noqa: E402
 
 airspeed_validated = Topic("airspeed_validated", AirspeedValidated)
+
+# Rover setpoint hierarchy (fcu/control/rover; published also by Python users / the DDS bridge).
+from fcu.msg.rover import (  # noqa: E402
+    RoverAttitudeSetpoint,
+    RoverPositionSetpoint,
+    RoverRateSetpoint,
+    RoverSpeedSetpoint,
+    RoverSteeringSetpoint,
+    RoverThrottleSetpoint,
+)
+
+rover_position_setpoint = Topic("rover_position_setpoint", RoverPositionSetpoint)
+rover_speed_setpoint = Topic("rover_speed_setpoint", RoverSpeedSetpoint)
+rover_attitude_setpoint = Topic("rover_attitude_setpoint", RoverAttitudeSetpoint)
+rover_rate_setpoint = Topic("rover_rate_setpoint", RoverRateSetpoint)
+rover_throttle_setpoint = Topic("rover_throttle_setpoint", RoverThrottleSetpoint)
+rover_steering_setpoint = Topic("rover_steering_setpoint", RoverSteeringSetpoint)
