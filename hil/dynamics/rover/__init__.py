@@ -28,5 +28,15 @@ inverse kinematics with throttle x, throttle y (+ = right) and normalised speed 
 * so x > 0 drives forward (+x body), y > 0 drives right (+y body), s > 0 turns right (yaw
   increases) on the spot.
 
-Unused motor and servo slots are ignored. The models live in the submodules of this package.
+Unused motor and servo slots are ignored. Models: :mod:`.planar` (the shared body, friction and
+integration), :mod:`.ackermann` (PX4 SIH's model), :mod:`.differential`, :mod:`.mecanum`;
+registry entries in :mod:`.entries`, their parameters in :mod:`.params`.
 """
+
+from hil.dynamics.rover.ackermann import AckermannRover
+from hil.dynamics.rover.differential import DifferentialRover
+from hil.dynamics.rover.mecanum import MecanumRover
+from hil.dynamics.rover.planar import PlanarRover, RoverConfig, rover_config_from_params
+
+__all__ = ["AckermannRover", "DifferentialRover", "MecanumRover", "PlanarRover", "RoverConfig",
+           "rover_config_from_params"]

@@ -1,0 +1,79 @@
+"""Ackermann rover: PX4 SIH's rover model (SIH_VEHICLE_TYPE 5, airframe 10045).
+
+Inputs (PX4 ``rover_ackermann``): ``motors[0]`` drive throttle t in [-1, 1] (+ forward),
+``servos[0]`` steering in [-1, 1] (+ = right). Per step:
+
+* Actuators: both follow their command with SIH's first-order lag SIH_T_TAU; the steering angle
+  δ = EMU_RV_STR_MAX·steering then moves at most EMU_RV_STR_RATE·dt (a servo's slew; SIH has
+  none, PX4's controller limits it with RA_STR_RATE_LIM).
+* Drive: F_x = EMU_RV_F_MAX·t (SIH MAX_THROTTLE_FORCE), no back-EMF: the top speed is where
+  drive, rolling friction and the quadratic drag SIH_KDV balance (defaults: 2.6 m/s).
+* Above SIH's rolling threshold (|u| > 0.05 m/s) SIH's linear bicycle model with cornering
+  stiffness C = EMU_RV_CORNER and wheelbase L = EMU_RV_WHL_BASE: lateral tyre force
+  C·δ − 2·C·v/|u|, yaw moment C·L·(δ·sgn u − L·r/|u|). In steady state r = u·δ/L: the turn radius
+  is L/δ (the linearised Ackermann radius L/tan δ).
+* Two departures from SIH, both physical: SIH adds its lateral *acceleration* (which already
+  holds the −|u|·r of the rotating frame) as a force on top of the inertial integration, so the
+  centripetal term counts twice; here the tyre force alone acts and the frame rotation supplies
+  the rest. SIH's yaw moment uses |u|·δ, so reversing turns the same way as driving forward; here
+  sgn(u)·δ turns a reversing car the other way, as a real one does.
+* Friction, drag and integration: :mod:`hil.dynamics.rover.planar` (SIH's static, kinetic and
+  rolling friction: at rest |F_x| must exceed μ_s·m·g, t > 0.245 with the defaults, to move).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from hil.dynamics.rover.planar import ROLLING_THRESHOLD_MPS, PlanarRover, RoverConfig, command
+
+
+class AckermannRover(PlanarRover):
+    """PX4 SIH's Ackermann rover (bicycle model); see the module docstring.
+
+    Args:
+        config: physical constants (default: SIH's rover and airframe 10045).
+
+    Extra attributes: ``steering_angle_rad`` (+ = right), ``motor_outputs`` (lagged throttle).
+    """
+
+    def _configure(self, config: RoverConfig) -> None:
+        self._fmax = config.force_max_n
+        self._smax = config.steer_max_rad
+        self._srate = config.steer_rate_max_radps
+        self._c = config.cornering_n_per_rad
+        self._l = config.wheel_base_m
+
+    def _stop_actuators(self) -> None:
+        self._thr = 0.0
+        self._steer_lag = 0.0
+        self._delta = 0.0
+
+    @property
+    def steering_angle_rad(self) -> float:
+        return self._delta
+
+    @property
+    def motor_outputs(self) -> tuple[float, ...]:
+        return (self._thr,)
+
+    def _drive(self, motors: Sequence[float], servos: Sequence[float], dt_s: float,
+               alpha: float) -> tuple[float, float, float, float, float, float]:
+        self._thr += alpha * (command(motors, 0) - self._thr)
+        lagged = self._steer_lag + alpha * (self._smax * command(servos, 0) - self._steer_lag)
+        self._steer_lag = lagged
+        delta = self._delta
+        step = lagged - delta
+        limit = self._srate * dt_s
+        if self._srate > 0.0 and (step > limit or step < -limit):
+            step = limit if step > 0.0 else -limit
+        delta += step
+        self._delta = delta
+        fx = self._fmax * self._thr
+        u = self._u
+        au = u if u >= 0.0 else -u
+        if au <= ROLLING_THRESHOLD_MPS:
+            return fx, 0.0, 0.0, 0.0, 0.0, 0.0
+        c = self._c
+        cl = c * self._l
+        return fx, 0.0, c * delta, 2.0 * c / au, (cl * delta if u > 0.0 else -cl * delta), cl * self._l / au
