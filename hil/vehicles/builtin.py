@@ -5,7 +5,10 @@ from __future__ import annotations
 
 from hil.dynamics.bench import BenchVehicle
 from hil.dynamics.multicopter import multicopter_from_params
+from hil.dynamics.rover.entries import ROVER_ACKERMANN, ROVER_DIFFERENTIAL, ROVER_MECANUM
 from hil.vehicles.entry import VehicleEntry
+
+__all__ = ["BENCH", "ROVER_ACKERMANN", "ROVER_DIFFERENTIAL", "ROVER_MECANUM", "SIHSIM_QUADX"]
 
 SIHSIM_QUADX = VehicleEntry(
     name="sihsim_quadx",
