@@ -2,7 +2,7 @@
 ``fw_att_control``, ``fw_pos_control``'s TECS group and the airspeed limits of the performance
 model: names, defaults, ranges and units as in PX4 main)."""
 
-from fcu.params import param_float
+from fcu.params import param_bool, param_float, param_int
 from fcu.params.schema import ParamDef
 
 _AIRSPEED = (
@@ -48,5 +48,68 @@ _TECS = (
     param_float("FW_THR_ASPD_MAX", 0.0, 0.0, 1.0, "", "Throttle at max airspeed"),
 )
 
-PARAMS: tuple[ParamDef, ...] = _AIRSPEED + _TECS
+_RATE = (
+    param_bool("FW_USE_AIRSPD", True, "Use airspeed for control"),
+    param_float("FW_PR_P", 0.08, 0.0, 10.0, "%/rad/s", "Pitch rate proportional gain"),
+    param_float("FW_PR_D", 0.0, 0.0, 10.0, "%/rad/s", "Pitch rate derivative gain"),
+    param_float("FW_PR_I", 0.1, 0.0, 10.0, "%/rad", "Pitch rate integrator gain"),
+    param_float("FW_PR_IMAX", 0.4, 0.0, 1.0, "", "Pitch rate integrator limit"),
+    param_float("FW_RR_P", 0.05, 0.0, 10.0, "%/rad/s", "Roll rate proportional gain"),
+    param_float("FW_RR_D", 0.0, 0.0, 10.0, "%/rad/s", "Roll rate derivative gain"),
+    param_float("FW_RR_I", 0.1, 0.0, 10.0, "%/rad", "Roll rate integrator gain"),
+    param_float("FW_RR_IMAX", 0.2, 0.0, 1.0, "", "Roll integrator limit"),
+    param_float("FW_YR_P", 0.05, 0.0, 10.0, "%/rad/s", "Yaw rate proportional gain"),
+    param_float("FW_YR_D", 0.0, 0.0, 10.0, "%/rad/s", "Yaw rate derivative gain"),
+    param_float("FW_YR_I", 0.1, 0.0, 10.0, "%/rad", "Yaw rate integrator gain"),
+    param_float("FW_YR_IMAX", 0.2, 0.0, 1.0, "", "Yaw rate integrator limit"),
+    param_float("FW_RR_FF", 0.5, 0.0, 10.0, "%/rad/s", "Roll rate feed forward"),
+    param_float("FW_PR_FF", 0.5, 0.0, 10.0, "%/rad/s", "Pitch rate feed forward"),
+    param_float("FW_YR_FF", 0.3, 0.0, 10.0, "%/rad/s", "Yaw rate feed forward"),
+    param_float("FW_ACRO_X_MAX", 90.0, 10.0, 720.0, "deg", "Acro body roll max rate setpoint"),
+    param_float("FW_ACRO_Y_MAX", 90.0, 10.0, 720.0, "deg", "Acro body pitch max rate setpoint"),
+    param_float("FW_ACRO_Z_MAX", 45.0, 10.0, 720.0, "deg", "Acro body yaw max rate setpoint"),
+    param_bool("FW_ACRO_YAW_EN", False, "Enable yaw rate controller in Acro"),
+    param_bool("FW_BAT_SCALE_EN", False, "Enable throttle scale by battery level"),
+    param_bool("FW_ARSP_SCALE_EN", True, "Enable airspeed scaling"),
+    param_float("FW_DTRIM_R_VMIN", 0.0, -0.5, 0.5, "", "Roll trim increment at minimum airspeed"),
+    param_float("FW_DTRIM_P_VMIN", 0.0, -0.5, 0.5, "", "Pitch trim increment at minimum airspeed"),
+    param_float("FW_DTRIM_Y_VMIN", 0.0, -0.5, 0.5, "", "Yaw trim increment at minimum airspeed"),
+    param_float("FW_DTRIM_R_VMAX", 0.0, -0.5, 0.5, "", "Roll trim increment at maximum airspeed"),
+    param_float("FW_DTRIM_P_VMAX", 0.0, -0.5, 0.5, "", "Pitch trim increment at maximum airspeed"),
+    param_float("FW_DTRIM_Y_VMAX", 0.0, -0.5, 0.5, "", "Yaw trim increment at maximum airspeed"),
+    param_float("FW_MAN_R_SC", 1.0, 0.0, 1.0, "norm", "Manual roll scale"),
+    param_float("FW_MAN_P_SC", 1.0, 0.0, None, "norm", "Manual pitch scale"),
+    param_float("FW_MAN_Y_SC", 1.0, 0.0, None, "norm", "Manual yaw scale"),
+    param_float("FW_RLL_TO_YAW_FF", 0.0, 0.0, None, "", "Roll control to yaw control feedforward gain"),
+    param_int("FW_SPOILERS_MAN", 0, 0, 6, description="Spoiler input in manual flight",
+              values=((0, "Disabled"), (1, "Flaps channel"), (2, "Aux1"), (3, "Aux2"), (4, "Aux3"),
+                      (5, "Aux4"), (6, "Aux5"))),
+    param_int("FW_FLAPS_MAN", 0, 0, 6, description="Flap input in manual flight",
+              values=((0, "Disabled"), (1, "Aux1"), (2, "Aux2"), (3, "Aux3"), (4, "Aux4"), (5, "Aux5"),
+                      (6, "Flaps channel"))),
+    param_float("TRIM_ROLL", 0.0, -0.5, 0.5, "", "Roll trim"),
+    param_float("TRIM_PITCH", 0.0, -0.5, 0.5, "", "Pitch trim"),
+    param_float("TRIM_YAW", 0.0, -0.5, 0.5, "", "Yaw trim"),
+)
+
+_ATTITUDE = (
+    param_float("FW_R_TC", 0.4, 0.2, 1.0, "s", "Attitude Roll Time Constant"),
+    param_float("FW_P_TC", 0.4, 0.2, 1.0, "s", "Attitude pitch time constant"),
+    param_float("FW_P_RMAX_POS", 60.0, 0.0, 180.0, "deg/s", "Maximum positive / up pitch rate setpoint"),
+    param_float("FW_P_RMAX_NEG", 60.0, 0.0, 180.0, "deg/s", "Maximum negative / down pitch rate setpoint"),
+    param_float("FW_R_RMAX", 70.0, 0.0, 180.0, "deg/s", "Maximum roll rate setpoint"),
+    param_float("FW_Y_RMAX", 50.0, 0.0, 180.0, "deg/s", "Maximum yaw rate setpoint"),
+    param_bool("FW_W_EN", False, "Enable wheel steering controller"),
+    param_float("FW_WR_P", 0.5, 0.0, 10.0, "%/rad/s", "Wheel steering rate proportional gain"),
+    param_float("FW_WR_I", 0.1, 0.0, 10.0, "%/rad", "Wheel steering rate integrator gain"),
+    param_float("FW_WR_IMAX", 0.4, 0.0, 1.0, "", "Wheel steering rate integrator limit"),
+    param_float("FW_W_RMAX", 30.0, 0.0, 90.0, "deg/s", "Maximum wheel steering rate"),
+    param_float("FW_WR_FF", 0.2, 0.0, 10.0, "%/rad/s", "Wheel steering rate feed forward"),
+    param_float("FW_PSP_OFF", 0.0, -90.0, 90.0, "deg", "Pitch setpoint offset (pitch at level flight)"),
+    param_float("FW_MAN_YR_MAX", 30.0, 0.0, None, "deg/s", "Maximum manually added yaw rate"),
+    param_float("FW_MAN_R_MAX", 45.0, 0.0, 90.0, "deg", "Maximum manual roll angle"),
+    param_float("FW_MAN_P_MAX", 30.0, 0.0, 90.0, "deg", "Maximum manual pitch angle"),
+)
+
+PARAMS: tuple[ParamDef, ...] = _AIRSPEED + _TECS + _RATE + _ATTITUDE
 
