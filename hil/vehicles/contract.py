@@ -8,19 +8,26 @@ What it checks, for any :class:`hil.dynamics.base.VehicleModel`:
   for 10 s: no sinking, no drift, level, and the accelerometer reads (0, 0, −g);
 * a multicopter hovers at its ``hover_thrust`` (after the spool-up the vertical acceleration
   stays under 0.05 g and the vertical speed does not grow; no rotation), climbs at 1.1× and
-  sinks at 0.9× of it;
+  sinks at 0.9× of it (other vehicle types skip this);
 * no NaN or inf in the state (nor in ``specific_force_frd``) for any command: NaN, ±inf,
   out of range, too few or too many entries, on the ground and in the air; dt = 0 is a no-op,
   a negative or NaN dt raises ValueError;
-* free fall with motors off from 100 m: vertical speed ≤ g·t and close to it early on
-  (drag only slows it), mechanical energy never grows, no sideways drift or rotation, the
-  accelerometer reads ≈ 0; from 1 m it lands and stays at z = 0 (no sinking);
+* a multicopter in free fall with motors off from 100 m: vertical speed ≤ g·t and close to it
+  early on (drag only slows it), mechanical energy never grows, no sideways drift or rotation,
+  the accelerometer reads ≈ 0; from 1 m it lands and stays at z = 0 (no sinking); other vehicle
+  types skip this;
+* a rover (``vehicle_type == "rover"``) is always on the ground: ``reset`` to any height puts it
+  at z = 0; every motor at +1 (PX4's rover layouts: forward) accelerates it along +x body to a
+  bounded top speed, level, without turning or drifting sideways; its
+  ``turn_right_commands`` (a model attribute: ``(motors, servos)`` of a forward right turn in
+  its own actuator layout) make it drive forward with the yaw increasing;
 * deterministic: two fresh models given the same inputs end in bit-identical states;
 * ``reset`` works: a used model after ``reset(p, yaw)`` is at rest at p, heading yaw, and then
   behaves bit for bit like a fresh model after the same reset.
 
 A vehicle marked ``stationary`` (the bench) skips hovering and, instead of falling, must stay
-at rest on its stand.
+at rest on its stand. A fixed-wing model gets the generic checks: resting with throttle 0,
+finite state for any command, determinism and ``reset``.
 
 How to run it on your model:
 
@@ -43,6 +50,7 @@ import math
 import random
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 import pytest
 
@@ -60,6 +68,8 @@ NAN = math.nan
 MOTOR_SLOTS = 12
 SERVO_SLOTS = 8
 ODD_VALUES = (NAN, math.inf, -math.inf, -1e9, -1.0, -0.5, 0.0, 0.25, 0.5, 1.0, 1.5, 1e9)
+ROVER_TOP_SPEED_BOUND_MPS = 40.0
+"""No rover's top speed at full command may exceed this."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -176,7 +186,7 @@ class VehicleModelContract:
     def test_hovers_at_its_hover_thrust(self, subject: ContractSubject) -> None:
         model = subject.make()
         h = model.hover_thrust
-        if subject.stationary or h is None:
+        if subject.stationary or h is None or model.vehicle_type != "multicopter":
             pytest.skip(f"{subject.name} does not hover (hover_thrust None or stationary)")
         model.reset((0.0, 0.0, -20.0))
         run(model, 3.0, (h,) * MOTOR_SLOTS)
@@ -232,6 +242,8 @@ class VehicleModelContract:
     # --- free fall ------------------------------------------------------------------------
     def test_free_fall_gains_no_energy(self, subject: ContractSubject) -> None:
         model = subject.make()
+        if model.vehicle_type != "multicopter" and not subject.stationary:
+            pytest.skip(f"{subject.name} is a {model.vehicle_type}: the fall checks are for multicopters")
         model.reset((0.0, 0.0, -100.0))
         if subject.stationary:
             at_rest = state_of(model)
@@ -292,7 +304,10 @@ class VehicleModelContract:
             m.reset((1.0, 2.0, -10.0), 0.5)
         assert state_of(used) == state_of(fresh)
         x, y, z = used.position_ned
-        assert (x, y) == (1.0, 2.0) and z == (0.0 if subject.stationary else -10.0)
+        grounded = subject.stationary or used.vehicle_type == "rover"
+        assert (x, y) == (1.0, 2.0) and z == (0.0 if grounded else -10.0)
+        if grounded:
+            assert used.on_ground
         assert used.velocity_ned == (0.0, 0.0, 0.0) and used.rates_frd == (0.0, 0.0, 0.0)
         assert used.q == pytest.approx((math.cos(0.25), 0.0, 0.0, math.sin(0.25)), abs=1e-12)
         rng = random.Random(6)
@@ -301,6 +316,67 @@ class VehicleModelContract:
             used.step(motors, DT_S, servos)
             fresh.step(motors, DT_S, servos)
         assert state_of(used) == state_of(fresh)
+
+
+    # --- rovers ----------------------------------------------------------------------------
+    def _rover(self, subject: ContractSubject) -> VehicleModel:
+        model = subject.make()
+        if model.vehicle_type != "rover" or subject.stationary:
+            pytest.skip(f"{subject.name} is not a rover")
+        return model
+
+    def test_rover_drives_forward_to_a_bounded_top_speed(self, subject: ContractSubject) -> None:
+        model = self._rover(subject)
+        model.reset((0.0, 0.0, 0.0), 0.5)
+        full = ((1.0,) * MOTOR_SLOTS, (0.0,) * SERVO_SLOTS)
+        speeds: list[float] = []
+
+        def check(m: VehicleModel, k: int) -> None:
+            assert m.on_ground and m.position_ned[2] == 0.0 and m.velocity_ned[2] == 0.0
+            assert max(abs(a - b) for a, b in zip(m.q, (math.cos(0.25), 0.0, 0.0, math.sin(0.25)),
+                                                    strict=True)) < 1e-9, f"turns or tilts: {m.q}"
+            if k % 400 == 399:
+                speeds.append(forward_speed(m, 0.5))
+
+        run(model, 20.0, *full, check=check)
+        assert speeds[0] > 0.1, f"full forward command: {speeds[0]:.3f} m/s after 1 s"
+        assert all(b >= a - 1e-9 for a, b in pairwise(speeds)), f"speed not rising to its top: {speeds}"
+        top = speeds[-1]
+        assert top < ROVER_TOP_SPEED_BOUND_MPS, f"top speed {top:.2f} m/s"
+        assert top - speeds[-5] < 0.01 * top, f"no top speed reached: {speeds[-5]:.3f} -> {top:.3f} m/s"
+        vn, ve, _ = model.velocity_ned
+        assert abs(-vn * math.sin(0.5) + ve * math.cos(0.5)) < 1e-6 * top, "drifts sideways"
+        x, y, _ = model.position_ned
+        assert x * math.cos(0.5) + y * math.sin(0.5) > 5.0 * top, "did not drive along its heading"
+        sf = model.specific_force_frd()
+        assert abs(sf[0]) < 0.01 and G_RANGE[0] <= -sf[2] <= G_RANGE[1], f"accelerometer at top speed {sf}"
+
+    def test_rover_turn_right_commands_turn_right(self, subject: ContractSubject) -> None:
+        model = self._rover(subject)
+        commands = getattr(model, "turn_right_commands", None)
+        assert commands is not None, (f"{subject.name}: a rover declares turn_right_commands = (motors, "
+                                      f"servos), a forward right turn in its actuator layout")
+        motors, servos = commands
+        model.reset((0.0, 0.0, 0.0), 0.0)
+        yaws = [0.0]
+        run(model, 3.0, motors, servos, check=lambda m, k: yaws.append(yaw_of(m.q)))
+        turns = [math.remainder(b - a, math.tau) for a, b in pairwise(yaws)]
+        assert model.rates_frd[2] > 0.05, f"yaw rate {model.rates_frd[2]:.3f} rad/s: does not turn right"
+        assert min(turns) >= -1e-9 and sum(turns) > 0.1, f"turned {sum(turns):.3f} rad, not right"
+        assert forward_speed(model, yaw_of(model.q)) > 0.05, "a right turn drives forward"
+        assert model.on_ground and model.position_ned[2] == 0.0
+
+
+def yaw_of(q: Sequence[float]) -> float:
+    """Heading (rad) of a body FRD → NED quaternion."""
+    w, x, y, z = q
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def forward_speed(model: VehicleModel, yaw: float) -> float:
+    """m/s along the horizontal direction ``yaw``."""
+    vn, ve, _ = model.velocity_ned
+    return vn * math.cos(yaw) + ve * math.sin(yaw)
 
 
 class TestRegisteredVehicles(VehicleModelContract):

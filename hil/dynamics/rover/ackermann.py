@@ -37,6 +37,9 @@ class AckermannRover(PlanarRover):
     Extra attributes: ``steering_angle_rad`` (+ = right), ``motor_outputs`` (lagged throttle).
     """
 
+    turn_right_commands = ((1.0,), (1.0,))
+    """Full throttle, full right steering (for the contract suite)."""
+
     def _configure(self, config: RoverConfig) -> None:
         self._fmax = config.force_max_n
         self._smax = config.steer_max_rad

@@ -35,6 +35,9 @@ class DifferentialRover(PlanarRover):
     Extra attribute: ``motor_outputs`` (lagged right, left commands).
     """
 
+    turn_right_commands = ((0.3, 0.9), ())
+    """Right side slower than the left: a forward right turn (for the contract suite)."""
+
     def _configure(self, config: RoverConfig) -> None:
         f = config.force_max_n
         vmax = config.wheel_speed_max_mps

@@ -35,6 +35,9 @@ class MecanumRover(PlanarRover):
     Extra attribute: ``motor_outputs`` (lagged RF, LF, RB, LB commands).
     """
 
+    turn_right_commands = ((0.3, 0.9, 0.3, 0.9), ())
+    """Right wheels slower than the left: a forward right turn (for the contract suite)."""
+
     def _configure(self, config: RoverConfig) -> None:
         f = config.force_max_n
         vmax = config.wheel_speed_max_mps
