@@ -15,7 +15,7 @@ process CPU time per tick too (steadier than wall time on a shared machine).
 
     .venv/bin/python benchmarks/bench_lockstep.py [--seconds 30] [--runs 5] [--no-links] [--decode]
         [--airframes 4001,10040]
-        [--compare-sensors]
+        [--compare-sensors] [--instance 20]
         [--baseline DIR [--baseline DIR2]]
 
 ``--baseline DIR`` (repeatable): each run is done once per tree, in fresh processes one after
@@ -128,7 +128,8 @@ def compare_airframes(args: argparse.Namespace) -> None:
                 def with_airframe(clock, config=None, _a=airframe, **kw):
                     return base(clock, replace(config or VehicleConfig(), airframe=_a), **kw)
                 SimulatedVehicle = with_airframe
-                rtf, z, _ = one_run(args.seconds, not args.no_links, 20 + i * len(airframes) + k, args.decode)
+                rtf, z, _ = one_run(args.seconds, not args.no_links, args.instance + i * len(airframes) + k,
+                                   args.decode)
                 speeds[airframe].append(rtf)
                 print(f"run {i + 1} airframe {airframe}: {rtf:7.1f}x real time (z = {z:.2f} m)")
     finally:
@@ -145,6 +146,8 @@ def main() -> None:
     ap.add_argument("--airframes", default=None, metavar="N,M",
                     help="run these airframes in turn (e.g. 4001,10040) and compare their medians")
     ap.add_argument("--no-links", action="store_true", help="only the client's link, no SITL links")
+    ap.add_argument("--instance", type=int, default=20,
+                    help="SITL instance of the first run's links; run n uses instance + n (default 20)")
     ap.add_argument("--decode", action="store_true",
                     help="the client also decodes every message with pymavlink (counts its cost too)")
     ap.add_argument("--compare-sensors", action="store_true",
@@ -161,8 +164,8 @@ def main() -> None:
         label = {True: "sensor models + sensor estimator", False: "ground-truth estimator, no sensors"}
         for i in range(args.runs):
             for sensors in (False, True):
-                rtf, z, _ = one_run(args.seconds, not args.no_links, 20 + 2 * i + sensors, args.decode,
-                                    sensors, cpu[sensors])
+                rtf, z, _ = one_run(args.seconds, not args.no_links, args.instance + 2 * i + sensors,
+                                    args.decode, sensors, cpu[sensors])
                 both[sensors].append(rtf)
                 print(f"run {i + 1} {label[sensors]}: {rtf:7.1f}x, {cpu[sensors][-1]:.1f} µs CPU/tick "
                       f"(z = {z:.2f} m)")
@@ -181,7 +184,8 @@ def main() -> None:
     speeds = []
     cpu: list[float] = []
     for i in range(args.runs):
-        rtf, z, received = one_run(args.seconds, not args.no_links, 20 + i, args.decode, cpu_us=cpu)
+        rtf, z, received = one_run(args.seconds, not args.no_links, args.instance + i, args.decode,
+                                   cpu_us=cpu)
         speeds.append(rtf)
         rx = "" if args.decode else f", client received {received / args.seconds / 1000:.1f} kB per sim s"
         print(f"run {i + 1}: {rtf:7.1f}x real time, {cpu[-1]:.1f} µs CPU/tick (z = {z:.2f} m{rx})")
@@ -199,7 +203,8 @@ def compare_trees(args: argparse.Namespace) -> None:
     cpu: dict[Path, list[float]] = {t: [] for t in trees}
     for i in range(args.runs):
         for tree in trees[i % len(trees):] + trees[:i % len(trees)]:
-            cmd = [sys.executable, __file__, "--runs", "1", "--seconds", str(args.seconds)]
+            cmd = [sys.executable, __file__, "--runs", "1", "--seconds", str(args.seconds),
+                   "--instance", str(args.instance)]
             cmd += ["--no-links"] if args.no_links else []
             cmd += ["--decode"] if args.decode else []
             env = dict(os.environ)

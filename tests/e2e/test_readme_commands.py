@@ -237,7 +237,7 @@ def _replace_option(args: list[str], option: str, value: str) -> list[str]:
 
 
 # benchmarks that start vehicles on SITL instance ports take a private --instance too
-BENCH_WITH_INSTANCE = {"soak.py", "bench_modules.py", "bench_realtime_loop.py"}
+BENCH_WITH_INSTANCE = {"soak.py", "bench_modules.py", "bench_realtime_loop.py", "bench_lockstep.py"}
 
 
 def prepare(argv: list[str], devices: Devices, instance: int) -> list[str]:
