@@ -22,6 +22,14 @@ them (``shared/seed/000_c5e17442d7ef693e.txt``) and as enforced here:
     documented fixed-wing type_mask values (292, 4096, 8192, 12288, 16384). Checked by the
     MAVLink receiver, which classifies each setpoint with :func:`setpoint_violations` and
     reports with :func:`report_violation` (the message is still handled as the firmware does).
+``fw setpoint types`` (executed, not violations)
+    On a fixed wing the documented type_mask values 292 (glide), 4096 (takeoff), 8192 (land),
+    12288 (loiter) and 16384 (idle) are *executed* as the page describes: the receiver publishes
+    their meaning (:func:`publish_fw_setpoint_kind`, topic ``doc_strict_fw_setpoint``) and
+    fw_pos_control flies them (glide: TECS airspeed priority without thrust; takeoff and land as
+    its auto takeoff/landing; loiter: a NAV_LOITER_RAD circle centred on the setpoint; idle: zero
+    throttle, zero roll and pitch), reporting each new one with a STATUSTEXT. In firmware mode
+    they stay plain ignore bits (PX4's receiver does not interpret them).
 ``setpoint-outside-offboard``
     "Publish PX4 setpoint messages ONLY in Offboard mode" is the ROS 2 / uORB rule (external
     writers of trajectory_setpoint etc.). Over MAVLink the page asks for the opposite — stream
@@ -39,6 +47,13 @@ from dataclasses import dataclass, field
 
 from fcu.bus import Bus, Topic
 from fcu.msg.commands import Severity
+from fcu.msg.position_setpoint import (
+    SETPOINT_TYPE_IDLE,
+    SETPOINT_TYPE_LAND,
+    SETPOINT_TYPE_LOITER,
+    SETPOINT_TYPE_POSITION,
+    SETPOINT_TYPE_TAKEOFF,
+)
 
 STREAM_BEFORE_OFFBOARD = "stream-before-offboard"
 STREAM_RATE = "stream-rate"
@@ -180,6 +195,53 @@ def setpoint_violations(
     return tuple(out)
 
 
+# --- fixed-wing setpoint types (executed in doc-strict mode) -------------------------------------
+
+FW_KIND_NONE = -1
+"""Not one of the documented fixed-wing setpoint types (the message is flown as the firmware does)."""
+_FW_KIND_BY_BITS = {4096: SETPOINT_TYPE_TAKEOFF, 8192: SETPOINT_TYPE_LAND, 12288: SETPOINT_TYPE_LOITER,
+                    16384: SETPOINT_TYPE_IDLE}
+
+
+@dataclass(slots=True)
+class DocStrictFwSetpoint:
+    """The documented fixed-wing meaning of the last SET_POSITION_TARGET_* message (topic
+    ``doc_strict_fw_setpoint``; published by the receiver in doc-strict mode on a fixed wing,
+    stamped like the ``trajectory_setpoint`` it describes).
+
+    Attributes:
+        kind: ``SETPOINT_TYPE_*`` of :mod:`fcu.msg.position_setpoint` (POSITION for the glide
+            setpoint 292, TAKEOFF 4096, LAND 8192, LOITER 12288, IDLE 16384), or FW_KIND_NONE.
+        gliding: 292: TECS airspeed priority without thrust.
+        type_mask: the message's type_mask (for the report).
+    """
+
+    timestamp_us: int
+    kind: int = FW_KIND_NONE
+    gliding: bool = False
+    type_mask: int = 0
+
+
+doc_strict_fw_setpoint: Topic[DocStrictFwSetpoint] = Topic("doc_strict_fw_setpoint", DocStrictFwSetpoint)
+
+
+def fw_setpoint_kind(message: str, type_mask: int) -> tuple[int, bool]:
+    """(kind, gliding) of a fixed-wing position setpoint as the Offboard page documents it:
+    292 (LOCAL_NED only) glide, type bits 4096/8192/12288/16384 takeoff/land/loiter/idle."""
+    if message == SET_POSITION_TARGET_LOCAL_NED and type_mask == FW_GLIDE:
+        return SETPOINT_TYPE_POSITION, True
+    if message in (SET_POSITION_TARGET_LOCAL_NED, SET_POSITION_TARGET_GLOBAL_INT):
+        return _FW_KIND_BY_BITS.get(type_mask & _FW_TYPE_BITS, FW_KIND_NONE), False
+    return FW_KIND_NONE, False
+
+
+def publish_fw_setpoint_kind(bus: Bus, now_us: int, message: str, type_mask: int) -> None:
+    """Hook for the MAVLink receiver (doc-strict, fixed wing): tell fw_pos_control what the
+    setpoint stamped ``now_us`` means."""
+    kind, gliding = fw_setpoint_kind(message, type_mask)
+    bus.publish(doc_strict_fw_setpoint, DocStrictFwSetpoint(now_us, kind, gliding, type_mask))
+
+
 # --- commander side: stream timing ---------------------------------------------------------------
 
 
@@ -290,6 +352,7 @@ __all__ = [
     "DOC_MAX_GAP_US",
     "DOC_MIN_STREAM_US",
     "FRAME",
+    "FW_KIND_NONE",
     "FW_TYPE_MASK",
     "RULES",
     "SETPOINT_OUTSIDE_OFFBOARD",
@@ -297,9 +360,13 @@ __all__ = [
     "STREAM_RATE",
     "TYPE_MASK",
     "DocStrictReporter",
+    "DocStrictFwSetpoint",
     "DocStrictViolation",
     "StreamMonitor",
+    "doc_strict_fw_setpoint",
     "doc_strict_violation",
+    "fw_setpoint_kind",
+    "publish_fw_setpoint_kind",
     "report_violation",
     "setpoint_violations",
 ]
