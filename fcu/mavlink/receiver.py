@@ -60,7 +60,7 @@ from fcu.msg.offboard import (
 )
 from fcu.msg.status import VEHICLE_TYPE_FIXED_WING, NavState
 from fcu.msg.telemetry import HEARTBEAT_TIMEOUT_US
-from fcu.offboard.doc_strict import report_violation, setpoint_violations
+from fcu.offboard.doc_strict import publish_fw_setpoint_kind, report_violation, setpoint_violations
 from fcu.params import Parameters, ParamType, UnknownParameter
 from fcu.rc.mavlink_input import MavlinkManualControl
 
@@ -328,11 +328,14 @@ class MavlinkReceiver:
 
     def _check_documented(self, name: str, frame: int, type_mask: int, now_us: int) -> None:
         """EMU_DOC_STRICT: report frames and type_masks the Offboard documentation does not list
-        (the firmware still handles the message as it always does)."""
+        (the firmware still handles the message as it always does); on a fixed wing, publish the
+        documented setpoint type of the message for fw_pos_control to execute."""
         st = self.bus.latest(topics.vehicle_status)
         fixed_wing = st is not None and st.vehicle_type == VEHICLE_TYPE_FIXED_WING
         for rule in setpoint_violations(name, frame, type_mask, fixed_wing):
             report_violation(self.bus, now_us, rule, f"{name} frame {frame} type_mask {type_mask}")
+        if fixed_wing and name != "SET_ATTITUDE_TARGET":
+            publish_fw_setpoint_kind(self.bus, now_us, name, type_mask)
 
     # --- messages --------------------------------------------------------------------------
 
