@@ -8,6 +8,14 @@ Rotor geometry defaults are the emulator's default airframe, Generic Quad X (SYS
 from fcu.params import ParamDef, param_float, param_int
 
 MAX_ROTORS = 8
+MAX_CONTROL_SURFACES = 8
+
+CONTROL_SURFACE_TYPES = (
+    (0, "(Not set)"), (1, "Left Aileron"), (2, "Right Aileron"), (3, "Elevator"), (4, "Rudder"),
+    (5, "Left Elevon"), (6, "Right Elevon"), (7, "Left V-Tail"), (8, "Right V-Tail"), (9, "Left Flap"),
+    (10, "Right Flap"), (11, "Airbrake"), (12, "Custom"), (13, "Left A-tail"), (14, "Right A-tail"),
+    (15, "Single Channel Aileron"), (16, "Steering Wheel"), (17, "Left Spoiler"), (18, "Right Spoiler"))
+"""CA_SV_CSn_TYPE values (PX4 control_allocator module.yaml)."""
 
 _AIRFRAMES = ((0, "Multirotor"), (1, "Fixed-wing"), (2, "Standard VTOL"), (3, "Tiltrotor VTOL"),
               (4, "Tailsitter VTOL"), (5, "Rover (Ackermann)"), (6, "Rover (Differential)"),
@@ -34,6 +42,20 @@ def _rotor_params(i: int) -> tuple[ParamDef, ...]:
     )
 
 
+def _control_surface_params(i: int) -> tuple[ParamDef, ...]:
+    n = f"CA_SV_CS{i}_"
+    return (
+        param_int(n + "TYPE", 0, 0, 18, description=f"Control Surface {i} type",
+                  values=CONTROL_SURFACE_TYPES),
+        param_float(n + "TRQ_R", 0.0, -1.0, 1.0, "", f"Control Surface {i} roll torque scaling"),
+        param_float(n + "TRQ_P", 0.0, -1.0, 1.0, "", f"Control Surface {i} pitch torque scaling"),
+        param_float(n + "TRQ_Y", 0.0, -1.0, 1.0, "", f"Control Surface {i} yaw torque scaling"),
+        param_float(n + "TRIM", 0.0, -1.0, 1.0, "", f"Control Surface {i} trim"),
+        param_float(n + "FLAP", 0.0, -1.0, 1.0, "", f"Control Surface {i} configuration as flap"),
+        param_float(n + "SPOIL", 0.0, -1.0, 1.0, "", f"Control Surface {i} configuration as spoiler"),
+    )
+
+
 PARAMS = (
     param_int("CA_AIRFRAME", 0, 0, 9, description="Airframe selection", values=_AIRFRAMES),
     param_int("CA_METHOD", 2, 0, 2, description="Control allocation method",
@@ -44,6 +66,9 @@ PARAMS = (
     *(d for i in range(MAX_ROTORS) for d in _rotor_params(i)),
     param_int("CA_R_REV", 0, 0, (1 << MAX_ROTORS) - 1,
               description="Bidirectional/Reversible motors (bitmask)"),
+    param_int("CA_SV_CS_COUNT", 0, 0, MAX_CONTROL_SURFACES, description="Total number of Control Surfaces",
+              values=tuple((n, str(n)) for n in range(MAX_CONTROL_SURFACES + 1))),
+    *(d for i in range(MAX_CONTROL_SURFACES) for d in _control_surface_params(i)),
     param_int("CA_FAILURE_MODE", 0, 0, 1, description="Motor failure handling mode",
               values=((0, "Ignore"), (1, "Remove first failed motor from effectiveness"))),
 )
