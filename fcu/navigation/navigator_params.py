@@ -1,5 +1,15 @@
-"""Parameters of this module (PX4 names, defaults, ranges and units)."""
+"""Parameters of the fixed-wing / rover navigator (PX4 ``navigator_params.c``: the loiter radius
+and the fixed-wing altitude acceptance radii; PX4 names, defaults, ranges and units).
 
+MIS_TAKEOFF_ALT, NAV_ACC_RAD and the RTL_* parameters the navigator also reads are declared in
+:mod:`fcu.navigation.params` (shared with the multicopter flight tasks).
+"""
+
+from fcu.params import param_float
 from fcu.params.schema import ParamDef
 
-PARAMS: tuple[ParamDef, ...] = ()
+PARAMS: tuple[ParamDef, ...] = (
+    param_float("NAV_LOITER_RAD", 80.0, 25.0, 1000.0, "m", "Loiter radius (FW only)"),
+    param_float("NAV_FW_ALT_RAD", 10.0, 0.05, 200.0, "m", "FW Altitude Acceptance Radius"),
+    param_float("NAV_FW_ALTL_RAD", 5.0, 0.05, 200.0, "m", "FW Altitude Acceptance Radius before a landing"),
+)
