@@ -4,11 +4,13 @@ group ``fcu_emu.vehicles`` (the same way a plugin registers its own)."""
 from __future__ import annotations
 
 from hil.dynamics.bench import BenchVehicle
+from hil.dynamics.fixedwing import SIHSIM_AIRPLANE
 from hil.dynamics.multicopter import multicopter_from_params
 from hil.dynamics.rover.entries import ROVER_ACKERMANN, ROVER_DIFFERENTIAL, ROVER_MECANUM
 from hil.vehicles.entry import VehicleEntry
 
-__all__ = ["BENCH", "ROVER_ACKERMANN", "ROVER_DIFFERENTIAL", "ROVER_MECANUM", "SIHSIM_QUADX"]
+__all__ = ["BENCH", "ROVER_ACKERMANN", "ROVER_DIFFERENTIAL", "ROVER_MECANUM", "SIHSIM_AIRPLANE",
+           "SIHSIM_QUADX"]
 
 SIHSIM_QUADX = VehicleEntry(
     name="sihsim_quadx",
