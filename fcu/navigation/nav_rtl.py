@@ -10,8 +10,8 @@ Fixed wing, phases (``phase``):
 * DESCEND: LOITER over home at RTL_DESCEND_ALT above home (never above the return altitude);
   left within NAV_FW_ALT_RAD of it.
 * HOLD: keep loitering RTL_LAND_DELAY s (−1: stay in the loiter).
-* LAND: LAND at home, touchdown at the home altitude, previous = the loiter over home (the
-  position controller's approach from the circle).
+* LAND: LAND at home, touchdown at the home altitude, no previous: the position controller's
+  circular landing on the loiter circle over home (no straight approach is defined).
 
 Return altitude (m above home): the multicopter's rule (:func:`fcu.navigation.tasks.rtl.return_height`:
 RTL_RETURN_ALT, RTL_CONE_ANG, RTL_MIN_DIST; PX4 ``RTL::computeReturnAltitude`` is common to all
@@ -99,9 +99,8 @@ class NavRtl:
             self._hold_start_us = ctx.now_us
         elif phase == RtlPhase.LAND:
             self.texts.append(("RTL: land at destination", Severity.INFO))
-            circle = loiter(ctx, hlat, hlon, self.descend_alt)
-            self.triplet = (circle, setpoint(SETPOINT_TYPE_LAND, hlat, hlon, halt,
-                                             loiter_radius=circle.loiter_radius), none)
+            radius = self.triplet[1].loiter_radius
+            self.triplet = (none, setpoint(SETPOINT_TYPE_LAND, hlat, hlon, halt, loiter_radius=radius), none)
 
     def update(self, ctx: NavContext) -> bool:
         phase = self.phase

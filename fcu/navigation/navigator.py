@@ -32,7 +32,8 @@ Modes (PX4's navigator mode classes):
   the entry point up to the return altitude, as the multicopter's return altitude: RTL_RETURN_ALT,
   RTL_CONE_ANG, RTL_MIN_DIST), RETURN (LOITER over home at that altitude), DESCEND (LOITER over
   home at RTL_DESCEND_ALT), HOLD RTL_LAND_DELAY s (−1: stay), LAND at home (touchdown at the home
-  altitude; previous = the loiter over home). Rover: POSITION at home, IDLE within NAV_ACC_RAD.
+  altitude, no previous: a circular landing on the loiter circle). Rover: POSITION at home, IDLE
+  within NAV_ACC_RAD.
   Texts "RTL: start return at N m (M m above destination)", "RTL: land at destination".
 * AUTO_LAND (``land.cpp``): fixed wing: LAND at the current position, touchdown at the home
   altitude, no previous (a circular approach of NAV_LOITER_RAD); rover: IDLE.

@@ -464,8 +464,8 @@ def test_fixed_wing_rtl_climbs_returns_descends_loiters_and_lands():
     tr = r.triplet
     assert rtl.phase == RtlPhase.LAND and tr.current.type == SETPOINT_TYPE_LAND
     assert ne(tr.current) == (0.0, 0.0)
-    assert tr.current.alt == pytest.approx(HOME[2]) and tr.previous.type == SETPOINT_TYPE_LOITER
-    assert tr.previous.alt == pytest.approx(HOME[2] + 40) and "RTL: land at destination" in r.texts
+    assert tr.current.alt == pytest.approx(HOME[2]) and tr.current.loiter_radius == 80.0
+    assert not tr.previous.valid and "RTL: land at destination" in r.texts  # circular landing
 
 
 def test_fixed_wing_rtl_already_high_goes_straight_home_and_land_delay_minus_one_stays():
