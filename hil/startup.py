@@ -43,10 +43,13 @@ from fcu.control.mc.attitude_control import MulticopterAttitudeControl
 from fcu.control.mc.hover_thrust_estimator import MulticopterHoverThrustEstimator
 from fcu.control.mc.position_control import MulticopterPositionControl
 from fcu.control.mc.rate_control import MulticopterRateControl
+from fcu.control.rover import rover_module_for
 from fcu.estimator.module import EstimatorModule
 from fcu.land_detector.module import LandDetectorModule
+from fcu.land_detector.rover import RoverLandDetector
 from fcu.navigation.flight_mode_manager import FlightModeManager
 from fcu.navigation.geofence import GeofenceModule
+from fcu.navigation.navigator import Navigator
 from fcu.params import Parameters
 from hil.dynamics.base import VEHICLE_TYPES, VehicleModel
 from hil.dynamics.module import DynamicsModule
@@ -109,10 +112,25 @@ MC_APPS: tuple[App, ...] = (
 )
 """rc.mc_apps (with the common ekf2 and commander), in tick order."""
 
+ROVER_APPS: tuple[App, ...] = (
+    ESTIMATOR,
+    App("land_detector", lambda c: LandDetectorModule(c.bus, c.params, RoverLandDetector(c.params))),
+    COMMANDER,
+    App("failure_detector", lambda c: FailureDetector(c.bus, c.params)),
+    App("navigator", lambda c: Navigator(c.bus, c.params)),
+    App("geofence", lambda c: GeofenceModule(c.bus, c.params)),
+    App("rover_control", lambda c: rover_module_for(c.params)(c.bus, c.params)),
+)
+"""rc.rover_apps in tick order: ``land_detector start rover``, the navigator (its
+``position_setpoint_triplet`` drives Mission / RTL / Hold) and the rover module of the
+airframe's steering type (by CA_AIRFRAME: 5 rover_ackermann, 6 rover_differential, 13
+rover_mecanum), which publishes actuator_motors / actuator_servos itself (PX4's rovers run no
+control_allocator)."""
+
 AUTOPILOT_APPS: dict[str, tuple[App, ...] | None] = {
     "multicopter": MC_APPS,
     "fixedwing": None,
-    "rover": None,
+    "rover": ROVER_APPS,
 }
 """Vehicle type → its apps in tick order; None = no controllers for that type yet."""
 
