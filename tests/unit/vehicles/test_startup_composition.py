@@ -8,6 +8,7 @@ from hil.runner import SimulatedVehicle
 from hil.startup import (
     AUTOPILOT_APPS,
     MC_APPS,
+    ROVER_APPS,
     StartContext,
     UnsupportedVehicleType,
     autopilot_apps,
@@ -44,7 +45,17 @@ class RoverOnBench(BenchVehicle):
     vehicle_type = "rover"
 
 
-@pytest.mark.parametrize("cls, script", [(FixedWingOnBench, "rc.fw_apps"), (RoverOnBench, "rc.rover_apps")])
+def test_rover_starts_rc_rover_apps_with_the_airframes_rover_module():
+    v = SimulatedVehicle(LockstepClock(), model=RoverOnBench(), vehicle_name="my_rover")
+    order = names(v)
+    core = ["ekf2", "land_detector", "commander", "navigator", "rover_differential", "simulator"]
+    assert [n for n in order if n in core] == core
+    assert "control_allocator" not in order and "flight_mode_manager" not in order
+    assert set(v.apps) == {a.attr for a in ROVER_APPS}
+    v.close()
+
+
+@pytest.mark.parametrize("cls, script", [(FixedWingOnBench, "rc.fw_apps")])
 def test_types_without_controllers_are_refused_at_start(cls, script):
     with pytest.raises(UnsupportedVehicleType, match=script) as exc:
         SimulatedVehicle(LockstepClock(), model=cls(), vehicle_name="my_plane")
