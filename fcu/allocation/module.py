@@ -1,5 +1,6 @@
 """The ``control_allocator`` module: vehicle_torque_setpoint + vehicle_thrust_setpoint →
-actuator_motors (PX4 ``src/modules/control_allocator/ControlAllocator.cpp``)."""
+actuator_motors (+ actuator_servos for a fixed-wing) (PX4
+``src/modules/control_allocator/ControlAllocator.cpp``)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,25 @@ import numpy as np
 
 from fcu.allocation.allocation import AllocationMethod, ControlAllocation
 from fcu.allocation.effectiveness import effectiveness_matrix, rotors_from_params
+from fcu.allocation.fixedwing import (
+    control_surfaces_from_params,
+    fixedwing_allocation,
+    forward_motors_from_params,
+)
 from fcu.bus import Bus
-from fcu.msg.actuators import MOTORS_DISARMED, NUM_MOTORS, ActuatorMotors, ControlAllocatorStatus
+from fcu.msg.actuators import (
+    MOTORS_DISARMED,
+    NUM_MOTORS,
+    NUM_SERVOS,
+    SERVOS_DISARMED,
+    ActuatorMotors,
+    ActuatorServos,
+    ControlAllocatorStatus,
+)
 from fcu.msg.status import VehicleControlMode
 from fcu.msg.topics import (
     actuator_motors,
+    actuator_servos,
     control_allocator_status,
     failure_detector_status,
     vehicle_control_mode,
@@ -45,6 +60,13 @@ class ControlAllocator:
     anti-windup; to save time it is not republished while nothing is saturated and the last
     status already said "all achieved" (PX4 republishes at 200 Hz; consumers keep the last one).
     The geometry is re-read whenever parameters change, except while a motor failure is handled.
+
+    CA_AIRFRAME 1 (fixed-wing, :mod:`fcu.allocation.fixedwing`): the CA_ROTOR_COUNT forward
+    motors and CA_SV_CS_COUNT control surfaces share one pseudo-inverse allocation with clipping
+    (PX4's choice for a fixed-wing, whatever CA_METHOD says: AUTOMATIC resolves to it);
+    ``actuator_motors`` gets the motors, ``actuator_servos`` the surfaces (+ CA_SV_CSn_TRIM),
+    NaN beyond them and everything NaN (disarmed values) while disarmed; motor failure
+    handling is not applied; ``actuator_saturation`` covers the motors.
 
     Motor failures (PX4 ``check_for_motor_failures``, CA_FAILURE_MODE): with 0 (Ignore, PX4's
     default) ``failure_detector_status`` is not even read. With 1 (Remove first failed motor from
@@ -87,13 +109,22 @@ class ControlAllocator:
         self._limits: tuple[list[float], list[float]] = ([], [])
         self._method = AllocationMethod.AUTOMATIC
         self._healthy_scale: np.ndarray | None = None
+        self.fixedwing = False
+        self.num_servos = 0
+        self._servo_trim: tuple[float, ...] = ()
+        self._servo_pad: tuple[float, ...] = ()
         self._motors_pub = bus.advertise(actuator_motors)
         self._status_pub = bus.advertise(control_allocator_status)
+        self._servos_pub = bus.advertise(actuator_servos)
 
     def _update_params(self) -> None:
         p = self._params
         self._gen = p.generation
         self.failure_mode = int(p["CA_FAILURE_MODE"])
+        self.fixedwing = int(p["CA_AIRFRAME"]) == 1
+        if self.fixedwing:
+            self._update_fixedwing_params()
+            return
         if self.handled_motor_failure_mask:
             return  # PX4 keeps the geometry while a motor failure is handled
         rotors = rotors_from_params(p)
@@ -113,6 +144,23 @@ class ControlAllocator:
         else:
             self._effectiveness = self._healthy_scale = None
             self.allocation = None
+
+    def _update_fixedwing_params(self) -> None:
+        p = self._params
+        motors = forward_motors_from_params(p)
+        surfaces = control_surfaces_from_params(p)
+        n = len(motors)
+        self.num_motors = n
+        self.num_servos = len(surfaces)
+        rev = int(p["CA_R_REV"])
+        self.reversible_flags = rev & ((1 << n) - 1) if n else 0
+        self._pad = (_NAN,) * (NUM_MOTORS - n)
+        self._sat_pad = (0,) * (NUM_MOTORS - n)
+        self._servo_trim = tuple(s.trim for s in surfaces)
+        self._servo_pad = (_NAN,) * (NUM_SERVOS - len(surfaces))
+        self._effectiveness = self._healthy_scale = None
+        self.allocation = (fixedwing_allocation(motors, surfaces, self.reversible_flags)
+                           if n + len(surfaces) else None)
 
     def _check_for_motor_failures(self) -> None:
         st = self._fd_sub.update()
@@ -139,7 +187,7 @@ class ControlAllocator:
     def update(self, now_us: int) -> None:
         if self._params.generation != self._gen:
             self._update_params()
-        if self.failure_mode:
+        if self.failure_mode and not self.fixedwing:
             self._check_for_motor_failures()
         mode = self._mode_sub.update()
         if mode is not None:
@@ -167,6 +215,11 @@ class ControlAllocator:
         if not armed or alloc is None:
             self._motors_pub.publish(ActuatorMotors(now_us, self._sample_us, self.reversible_flags,
                                                     MOTORS_DISARMED))
+            if self.fixedwing:
+                self._servos_pub.publish(ActuatorServos(now_us, self._sample_us, SERVOS_DISARMED))
+            return
+        if self.fixedwing:
+            self._update_fixedwing(now_us, alloc)
             return
         u = alloc.allocate(self._torque, self._thrust)
         out = u
@@ -182,6 +235,19 @@ class ControlAllocator:
             self._last_status_us = now_us
             st = self._status(now_us, alloc, u)
             self._status_clean = clean and st.torque_setpoint_achieved and st.thrust_setpoint_achieved
+            self._status_pub.publish(st)
+
+    def _update_fixedwing(self, now_us: int, alloc: ControlAllocation) -> None:
+        u = alloc.allocate(self._torque, self._thrust)
+        n = self.num_motors
+        servos = [v + t for v, t in zip(u[n:], self._servo_trim, strict=True)]
+        self._motors_pub.publish(ActuatorMotors(now_us, self._sample_us, self.reversible_flags,
+                                                (*u[:n], *self._pad)))
+        self._servos_pub.publish(ActuatorServos(now_us, self._sample_us, (*servos, *self._servo_pad)))
+        if self._last_status_us is None or now_us - self._last_status_us >= _STATUS_MIN_US:
+            self._last_status_us = now_us
+            st = self._status(now_us, alloc, u)
+            st.actuator_saturation = st.actuator_saturation[:n] + self._sat_pad
             self._status_pub.publish(st)
 
     def _status(self, now_us: int, alloc: ControlAllocation, u: list[float]) -> ControlAllocatorStatus:
