@@ -19,7 +19,9 @@ CONTROL_SURFACE_TYPES = (
 
 _AIRFRAMES = ((0, "Multirotor"), (1, "Fixed-wing"), (2, "Standard VTOL"), (3, "Tiltrotor VTOL"),
               (4, "Tailsitter VTOL"), (5, "Rover (Ackermann)"), (6, "Rover (Differential)"),
-              (7, "Motors (6DOF)"), (8, "Multirotor with Tilt"), (9, "Custom"))
+              (7, "Motors (6DOF)"), (8, "Multirotor with Tilt"), (9, "Custom"),
+              (10, "Helicopter (tail ESC)"), (11, "Helicopter (tail Servo)"), (12, "Helicopter (Coaxial)"),
+              (13, "Rover (Mecanum)"))
 
 # Generic Quad X (4001): (px, py, km) of Motor1..4; 1 front-right CCW, 2 rear-left CCW,
 # 3 front-left CW, 4 rear-right CW.
@@ -57,7 +59,7 @@ def _control_surface_params(i: int) -> tuple[ParamDef, ...]:
 
 
 PARAMS = (
-    param_int("CA_AIRFRAME", 0, 0, 9, description="Airframe selection", values=_AIRFRAMES),
+    param_int("CA_AIRFRAME", 0, 0, 13, description="Airframe selection", values=_AIRFRAMES),
     param_int("CA_METHOD", 2, 0, 2, description="Control allocation method",
               values=((0, "Pseudo-inverse with output clipping"),
                       (1, "Pseudo-inverse with sequential desaturation technique"), (2, "Automatic"))),
