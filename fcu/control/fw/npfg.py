@@ -367,7 +367,10 @@ class NPFG:
 
     def _lateral_accel_ff(self, t: Vec2, ground_vel: Vec2, wind_dot_upt: float, wind_cross_upt: float,
                           airspeed: float, ste: float, path_curvature: float) -> float:
-        frame_curv = path_curvature / max(1.0 - path_curvature * ste, path_curvature * MIN_RADIUS)
+        den = max(1.0 - path_curvature * ste, path_curvature * MIN_RADIUS)
+        if den == 0.0:
+            return 0.0
+        frame_curv = path_curvature / den
         tangent_gs = max(ground_vel[0] * t[0] + ground_vel[1] * t[1], 0.0)
         rate = frame_curv * tangent_gs
         speed_ratio = 1.0 + wind_dot_upt / max(self._project_airspeed_on_bearing(airspeed, wind_cross_upt),

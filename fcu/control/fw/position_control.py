@@ -175,7 +175,7 @@ class FixedwingPositionControl:
         self._status = VehicleStatus(0)
         self._manual = ManualControlSetpoint(0)
         self._lp = VehicleLocalPosition(0)
-        self._triplet = PositionSetpointTriplet(0)
+        self._triplet = PositionSetpointTriplet(0, current=PositionSetpoint(type=SETPOINT_TYPE_POSITION))
         self._proj: MapProjection | None = None
         self._proj_ref = (NAN, NAN)
         self._last_lp_us = 0
@@ -484,7 +484,7 @@ class FixedwingPositionControl:
         cur = self._triplet.current
         auto_pos = cm.flag_control_auto_enabled and cm.flag_control_position_enabled
         if ((auto_pos or cm.flag_control_offboard_enabled)
-                and (self._curr_valid or cur.type == SETPOINT_TYPE_IDLE)):
+                and (self._curr_valid or (cur.type == SETPOINT_TYPE_IDLE and cur.valid))):
             if cur.type == SETPOINT_TYPE_TAKEOFF:
                 self.mode = FwPosCtrlMode.AUTO_TAKEOFF
                 if previous != FwPosCtrlMode.AUTO_TAKEOFF and not self._landed:
