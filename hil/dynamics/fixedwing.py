@@ -41,8 +41,9 @@ Model (SIH's fixed-wing branch, ``sih.cpp`` / ``aero.hpp`` of PX4 v1.15), per st
   quaternion advanced by the exact rotation of ω·dt.
 * Ground (z = 0; SIH only keeps the airplane level and on the plane, so the wheels are this
   model's): while the net vertical force points down the ground carries it: wings level, yaw
-  held (rates 0, as SIH), the nose free to pitch up to EMU_FW_GND_PMAX under the aerodynamic
-  pitching moment (rotation for a runway takeoff), the wheels rolling along the heading without
+  held (rates 0, as SIH), the nose free to pitch up to EMU_FW_GND_PMAX when the aerodynamic
+  pitching moment beats the weight's moment about the main wheels (rotation for a runway
+  takeoff; the nose settles back otherwise), the wheels rolling along the heading without
   side slip against rolling resistance EMU_FW_WHL_MU·N, held at rest while the force along the
   heading is below EMU_FW_WHL_MUS·N. When lift exceeds weight it leaves the ground; reaching the
   ground clamps z and the sink rate to 0 and levels the wings. PX4's 10041 takes off from the
@@ -324,6 +325,8 @@ class FixedWingConfig:
         rolling_friction: wheel rolling-resistance coefficient on the ground (−).
         static_friction: coefficient the horizontal force must exceed to start rolling (−).
         ground_pitch_max_deg: deg, highest nose-up attitude on the ground (tail on the runway).
+        gear_arm_m: m, main wheels behind the centre of mass: on the ground the weight pushes
+            the nose down with N·gear_arm until the tail's lift rotates it.
         gravity: m/s².
     """
 
@@ -339,6 +342,7 @@ class FixedWingConfig:
     rolling_friction: float = 0.04
     static_friction: float = 0.08
     ground_pitch_max_deg: float = 15.0
+    gear_arm_m: float = 0.03
     gravity: float = GRAVITY
 
     def __post_init__(self) -> None:
@@ -591,7 +595,8 @@ class FixedWing:
         """Wheels on the runway: the ground carries the net downward force N = m·ad; the
         wheels roll along the heading (no side slip) against rolling resistance μr·N and stay
         put while the force along the heading is below μs·N; wings level, yaw held (as SIH),
-        the nose free to rotate up to ground_pitch_max about the pitch axis."""
+        the nose free to rotate up to ground_pitch_max about the pitch axis when the
+        aerodynamic pitching moment beats the weight's N·gear_arm."""
         cfg = self.config
         m = self._mass
         normal = m * ad
@@ -613,7 +618,7 @@ class FixedWing:
             if v != 0.0 and v_new * v < 0.0:
                 v_new = 0.0
                 a_long = -v / dt
-        wy = self.rates_frd[1] + my / self._inertia[4] * dt
+        wy = self.rates_frd[1] + (my - normal * cfg.gear_arm_m) / self._inertia[4] * dt
         pitch += wy * dt
         if pitch <= 0.0:
             pitch = 0.0
@@ -690,6 +695,7 @@ def fixedwing_config_from_params(params: Parameters, base: FixedWingConfig | Non
         rolling_friction=s["EMU_FW_WHL_MU"],
         static_friction=s["EMU_FW_WHL_MUS"],
         ground_pitch_max_deg=s["EMU_FW_GND_PMAX"],
+        gear_arm_m=b.gear_arm_m,
         gravity=b.gravity,
     )
 
