@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hil.dynamics.rover.planar import ROLLING_THRESHOLD_MPS, PlanarRover, RoverConfig, command
+from hil.dynamics.rover.planar import ROLLING_THRESHOLD_MPS, PlanarRover, RoverConfig, command, lag
 
 
 class AckermannRover(PlanarRover):
@@ -62,8 +62,8 @@ class AckermannRover(PlanarRover):
 
     def _drive(self, motors: Sequence[float], servos: Sequence[float], dt_s: float,
                alpha: float) -> tuple[float, float, float, float, float, float]:
-        self._thr += alpha * (command(motors, 0) - self._thr)
-        lagged = self._steer_lag + alpha * (self._smax * command(servos, 0) - self._steer_lag)
+        self._thr = lag(self._thr, command(motors, 0), alpha)
+        lagged = lag(self._steer_lag, self._smax * command(servos, 0), alpha)
         self._steer_lag = lagged
         delta = self._delta
         step = lagged - delta

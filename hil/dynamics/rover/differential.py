@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hil.dynamics.rover.planar import ROLLING_THRESHOLD_MPS, PlanarRover, RoverConfig, command
+from hil.dynamics.rover.planar import ROLLING_THRESHOLD_MPS, PlanarRover, RoverConfig, command, lag
 
 
 class DifferentialRover(PlanarRover):
@@ -58,8 +58,8 @@ class DifferentialRover(PlanarRover):
 
     def _drive(self, motors: Sequence[float], servos: Sequence[float], dt_s: float,
                alpha: float) -> tuple[float, float, float, float, float, float]:
-        cr = self._cr + alpha * (command(motors, 0) - self._cr)
-        cl = self._cl + alpha * (command(motors, 1) - self._cl)
+        cr = lag(self._cr, command(motors, 0), alpha)
+        cl = lag(self._cl, command(motors, 1), alpha)
         self._cr, self._cl = cr, cl
         u = self._u
         au = u if u >= 0.0 else -u

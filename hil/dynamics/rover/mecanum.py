@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hil.dynamics.rover.planar import PlanarRover, RoverConfig, command
+from hil.dynamics.rover.planar import PlanarRover, RoverConfig, command, lag
 
 
 class MecanumRover(PlanarRover):
@@ -57,10 +57,10 @@ class MecanumRover(PlanarRover):
     def _drive(self, motors: Sequence[float], servos: Sequence[float], dt_s: float,
                alpha: float) -> tuple[float, float, float, float, float, float]:
         rf, lf, rb, lb = self._c
-        rf += alpha * (command(motors, 0) - rf)
-        lf += alpha * (command(motors, 1) - lf)
-        rb += alpha * (command(motors, 2) - rb)
-        lb += alpha * (command(motors, 3) - lb)
+        rf = lag(rf, command(motors, 0), alpha)
+        lf = lag(lf, command(motors, 1), alpha)
+        rb = lag(rb, command(motors, 2), alpha)
+        lb = lag(lb, command(motors, 3), alpha)
         self._c = (rf, lf, rb, lb)
         qf = self._quarter_f
         return (qf * (rf + lf + rb + lb), self._k, qf * (lf + rb - rf - lb), self._k,

@@ -13,8 +13,10 @@ motor back-EMF, tyre slip), which the body integrates as follows:
 * Each axis advances exactly for its linear ODE ẋ = a − k·x with a, k held over the step
   (x → a/k + (x − a/k)·e^(−k·dt)), so stiff tyre terms stay stable at any dt.
 * Coulomb friction as PX4 SIH's rover: μ·m·g against the velocity, μ = SIH MU_S (static,
-  |V| < 0.01 m/s), MU_K (kinetic, < 0.05 m/s) or MU_R (rolling); it stops the vehicle but never
-  reverses it within a step, so at rest a drive force below μ_s·m·g does not move it.
+  |V| < 0.01 m/s), MU_K (kinetic, < 0.05 m/s) or MU_R (rolling). Rolling friction is a force in
+  the step's ODE (a velocity that would reverse within the step stops at 0 instead); below the
+  rolling threshold μ·g·dt is taken off the speed after the step, stopping but never reversing
+  it, so at rest a drive force below μ_s·m·g does not move the vehicle (SIH's static rule).
 * The velocity is fixed in NED while the body turns by the step's mean yaw rate (the body
   components rotate by −Δψ: the centripetal coupling), the position advances by the mean of the
   old and new NED velocities (SIH's trapezoid). Speeds are clamped to :data:`SPEED_LIMIT_MPS`
@@ -44,6 +46,10 @@ YAW_RATE_LIMIT_RADPS = 6.0 * math.pi
 """SIH's body-rate clamp."""
 SPEED_LIMIT_MPS = 50.0
 """Hard bound on the body speed components (no wheel model reaches it)."""
+REST_YAW_RATE_RADPS = 1e-9
+"""Without a yaw moment a yaw rate below this stops (ends the damper's exponential tail)."""
+SETTLED = 1e-12
+"""An actuator lag within this of its command has arrived (ends the lag's exponential tail)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,6 +124,14 @@ def rover_config_from_params(params: Parameters) -> RoverConfig:
         mu_static=get("EMU_RV_MU_S", d.mu_static), mu_kinetic=get("EMU_RV_MU_K", d.mu_kinetic),
         mu_rolling=get("EMU_RV_MU_R", d.mu_rolling),
     )
+
+
+def lag(state: float, target: float, alpha: float) -> float:
+    """One step of the first-order actuator lag (``alpha`` = 1 − e^(−dt/τ)), arriving exactly
+    once within :data:`SETTLED`."""
+    state += alpha * (target - state)
+    d = state - target
+    return target if -SETTLED < d < SETTLED else state
 
 
 def command(values: Sequence[float], i: int) -> float:
@@ -228,6 +242,12 @@ class PlanarRover:
         m = self._m
         speed = math.sqrt(u * u + v * v)
         kd = self._kdv * speed
+        mu_s, mu_k, mu_r = self._mu
+        rolling = speed >= ROLLING_THRESHOLD_MPS
+        if rolling:
+            fr = mu_r * m / speed
+            fx -= fr * u
+            fy -= fr * v
         u1 = _relax(u, fx / m, (kx + kd) / m, dt_s)
         v1 = _relax(v, fy / m, (ky + kd) / m, dt_s)
         r1 = _relax(r, mz / self._izz, (kr + self._kdw) / self._izz, dt_s)
@@ -235,16 +255,20 @@ class PlanarRover:
             r1 = YAW_RATE_LIMIT_RADPS
         elif r1 < -YAW_RATE_LIMIT_RADPS:
             r1 = -YAW_RATE_LIMIT_RADPS
-        mu_s, mu_k, mu_r = self._mu
-        mu = mu_s if speed < STATIC_THRESHOLD_MPS else mu_k if speed < ROLLING_THRESHOLD_MPS else mu_r
-        dv = mu * dt_s
-        s1 = math.sqrt(u1 * u1 + v1 * v1)
-        if s1 <= dv:
-            u1 = v1 = 0.0
-        elif dv > 0.0:
-            f = 1.0 - dv / s1
-            u1 *= f
-            v1 *= f
+        elif -REST_YAW_RATE_RADPS < r1 < REST_YAW_RATE_RADPS and mz == 0.0:
+            r1 = 0.0
+        if rolling:
+            if u1 * u + v1 * v < 0.0:
+                u1 = v1 = 0.0
+        else:
+            dv = (mu_s if speed < STATIC_THRESHOLD_MPS else mu_k) * dt_s
+            s1 = math.sqrt(u1 * u1 + v1 * v1)
+            if s1 <= dv:
+                u1 = v1 = 0.0
+            elif dv > 0.0:
+                f = 1.0 - dv / s1
+                u1 *= f
+                v1 *= f
         u1 = min(max(u1, -SPEED_LIMIT_MPS), SPEED_LIMIT_MPS)
         v1 = min(max(v1, -SPEED_LIMIT_MPS), SPEED_LIMIT_MPS)
         if r1 == 0.0 and r == 0.0:
