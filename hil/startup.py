@@ -39,6 +39,9 @@ from fcu.bus import Bus
 from fcu.commander.commander import Commander
 from fcu.commander.failure_detector import FailureDetector
 from fcu.commander.failure_injector import FailureInjector
+from fcu.control.fw.attitude_control import FixedwingAttitudeControl
+from fcu.control.fw.position_control import FixedwingPositionControl
+from fcu.control.fw.rate_control import FixedwingRateControl
 from fcu.control.mc.attitude_control import MulticopterAttitudeControl
 from fcu.control.mc.hover_thrust_estimator import MulticopterHoverThrustEstimator
 from fcu.control.mc.position_control import MulticopterPositionControl
@@ -127,9 +130,24 @@ airframe's steering type (by CA_AIRFRAME: 5 rover_ackermann, 6 rover_differentia
 rover_mecanum), which publishes actuator_motors / actuator_servos itself (PX4's rovers run no
 control_allocator)."""
 
+FW_APPS: tuple[App, ...] = (
+    ESTIMATOR,
+    COMMANDER,
+    App("failure_detector", lambda c: FailureDetector(c.bus, c.params)),
+    App("navigator", lambda c: Navigator(c.bus, c.params)),
+    App("geofence", lambda c: GeofenceModule(c.bus, c.params)),
+    App("position_control", lambda c: FixedwingPositionControl(c.bus, c.params)),
+    App("attitude_control", lambda c: FixedwingAttitudeControl(c.bus, c.params)),
+    App("rate_control", lambda c: FixedwingRateControl(c.bus, c.params)),
+    CONTROL_ALLOCATOR,
+)
+"""rc.fw_apps in tick order: ekf2, (airspeed_selector, ``land_detector start fixedwing``: not
+yet here), commander, failure_detector, navigator, geofence, fw_pos_control, fw_att_control,
+fw_rate_control, control_allocator (CA_AIRFRAME 1: motor + control surfaces)."""
+
 AUTOPILOT_APPS: dict[str, tuple[App, ...] | None] = {
     "multicopter": MC_APPS,
-    "fixedwing": None,
+    "fixedwing": FW_APPS,
     "rover": ROVER_APPS,
 }
 """Vehicle type → its apps in tick order; None = no controllers for that type yet."""

@@ -7,6 +7,7 @@ from hil.dynamics.bench import BenchVehicle
 from hil.runner import SimulatedVehicle
 from hil.startup import (
     AUTOPILOT_APPS,
+    FW_APPS,
     MC_APPS,
     ROVER_APPS,
     StartContext,
@@ -55,8 +56,20 @@ def test_rover_starts_rc_rover_apps_with_the_airframes_rover_module():
     v.close()
 
 
+def test_fixedwing_starts_rc_fw_apps_in_data_flow_order():
+    v = SimulatedVehicle(LockstepClock(), model=FixedWingOnBench(), vehicle_name="my_plane")
+    order = names(v)
+    core = ["ekf2", "commander", "navigator", "fw_pos_control", "fw_att_control", "fw_rate_control",
+            "control_allocator", "simulator"]
+    assert [n for n in order if n in core] == core
+    assert "flight_mode_manager" not in order and "mc_rate_control" not in order
+    assert set(v.apps) == {a.attr for a in FW_APPS}
+    v.close()
+
+
 @pytest.mark.parametrize("cls, script", [(FixedWingOnBench, "rc.fw_apps")])
-def test_types_without_controllers_are_refused_at_start(cls, script):
+def test_types_without_controllers_are_refused_at_start(cls, script, monkeypatch):
+    monkeypatch.setitem(AUTOPILOT_APPS, cls.vehicle_type, None)
     with pytest.raises(UnsupportedVehicleType, match=script) as exc:
         SimulatedVehicle(LockstepClock(), model=cls(), vehicle_name="my_plane")
     assert "my_plane" in str(exc.value) and "not started" in str(exc.value)

@@ -10,7 +10,7 @@ from hil.dynamics.bench import BenchVehicle
 
 
 class Glider(BenchVehicle):
-    """A glider on the ground (no controllers for it yet)."""
+    """A glider on the ground."""
 
     vehicle_type = "fixedwing"
 '''
@@ -37,7 +37,10 @@ def test_unknown_and_broken_vehicles_are_distinct_errors(capsys, tmp_path, monke
     assert "failed to import: ModuleNotFoundError: No module named 'does_not_exist'" in err
 
 
-def test_fixed_wing_is_refused_at_start(capsys, tmp_path, monkeypatch):
+def test_type_without_controllers_is_refused_at_start(capsys, tmp_path, monkeypatch):
+    from hil.startup import AUTOPILOT_APPS
+
+    monkeypatch.setitem(AUTOPILOT_APPS, "fixedwing", None)
     (tmp_path / "tst_cli_glider.py").write_text(FIXED_WING)
     monkeypatch.syspath_prepend(str(tmp_path))
     assert main(sim("--vehicle", "tst_cli_glider:Glider")) == 2
