@@ -25,7 +25,8 @@ Modes (PX4's navigator mode classes):
   radius m, negative = counter-clockwise, param5/6/7 centre) and DO_CHANGE_ALTITUDE (param1 m
   AMSL) likewise. Only while armed (and a fixed wing in the air), as PX4.
 * AUTO_MISSION: :class:`fcu.navigation.nav_mission.NavMission`; plans from the ``mission``
-  topic with the feasibility checks of :mod:`fcu.navigation.mission_feasibility`; MISSION_START
+  topic with the feasibility checks of :mod:`fcu.navigation.mission_feasibility` (and, for a
+  fixed wing, the landing checks of :mod:`fcu.navigation.fw_feasibility`); MISSION_START
   param1, DO_SET_MISSION_CURRENT (ACK ACCEPTED / DENIED) and MISSION_SET_CURRENT move the current
   item.
 * AUTO_RTL (``rtl_direct.cpp``, RTL_TYPE 0, home as destination): fixed wing: CLIMB (LOITER at
@@ -65,6 +66,7 @@ from fcu.msg.position_setpoint import (
     PositionSetpointTriplet,
 )
 from fcu.msg.status import VEHICLE_TYPE_FIXED_WING, VEHICLE_TYPE_ROVER, NavState
+from fcu.navigation.fw_feasibility import check_fixed_wing_landing
 from fcu.navigation.geofence import Geofence
 from fcu.navigation.mission_feasibility import check_mission
 from fcu.navigation.nav_mission import NavMission
@@ -94,6 +96,8 @@ REPOSITION_TIMEOUT_US = 1_000_000
 """A DO_REPOSITION / DO_ORBIT waits this long for the commander's switch to Hold / Orbit."""
 
 _NAV_TYPES = (VEHICLE_TYPE_FIXED_WING, VEHICLE_TYPE_ROVER)
+_FOREIGN_DEFAULTS: dict[str, float | int] = {**MPC_DEFAULTS, "FW_LND_ANG": 5.0}
+"""Other modules' parameters the navigator reads, for stores that lack them (unit tests)."""
 
 
 class Navigator:
@@ -141,8 +145,8 @@ class Navigator:
         try:
             return self._params[name]
         except UnknownParameter:
-            if name in MPC_DEFAULTS:
-                return MPC_DEFAULTS[name]
+            if name in _FOREIGN_DEFAULTS:
+                return _FOREIGN_DEFAULTS[name]
             raise
 
     # --- inputs --------------------------------------------------------------------------
@@ -223,6 +227,9 @@ class Navigator:
                                            position=(ctx.lat, ctx.lon), param=self.param,
                                            fence_check=None if fence.empty else
                                            lambda lat, lon, alt: fence.inside(lat, lon))
+        if self._valid and ctx.fixed_wing:
+            self._valid, more = check_fixed_wing_landing(plan.items, home_alt, self.param)
+            texts += more
         if first and plan.count > 0:
             for text in texts:
                 self._log(now_us, text, Severity.CRITICAL)

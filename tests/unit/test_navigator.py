@@ -393,7 +393,8 @@ def test_mission_landing_pattern_flies_the_approach_and_finishes_landed():
 
 def test_altitude_acceptance_before_a_landing_is_nav_fw_altl_rad():
     r = Rig()
-    r.upload([item(WP, 300, 0, 30), item(LAND, 600, 0, 0)])
+    r.upload([item(WP, 300, 0, 30), item(LAND, 650, 0, 0)])
+    assert r.result.valid
     r.place(0, 0, 30)
     r.mode(NavState.AUTO_MISSION)
     r.place(300, 0, 37)  # 7 m: inside NAV_FW_ALT_RAD, outside NAV_FW_ALTL_RAD
@@ -562,3 +563,45 @@ def test_with_the_commander_takeoff_finishes_into_hold_and_mission_end_into_hold
     tick(3)
     assert r.bus.latest(t.vehicle_status).nav_state == NavState.AUTO_LOITER
     assert r.cur.type == SETPOINT_TYPE_LOITER and ne(r.cur) == (500.0, 0.0)
+
+
+# --- fixed-wing landing feasibility ------------------------------------------------------------
+@pytest.mark.parametrize(("items", "texts"), [
+    ([item(WP, 300, 0, 30), item(LAND, 600, 0, 0)],
+     ["Mission rejected: the landing glide slope is steeper than the vehicle setting of 5.0 degrees.",
+      "Reduce the glide slope, lower the entrance altitude 26 meters, or increase the landing approach "
+      "distance 337 meters."]),
+    ([item(WP, 300, 0, 0), item(LAND, 600, 0, 0)],
+     ["Mission rejected: the approach waypoint must be above the landing point."]),
+    ([item(LOITER_TO_ALT, 300, 0, 20, p3=80), item(LAND, 350, 0, 0)],
+     ["Mission rejected: the landing point must be outside the orbit radius."]),
+    ([item(WP, 300, 0, 20), do(DO_CHANGE_SPEED, p2=15, p7=600), item(LAND, 900, 0, 0)],
+     ["Mission rejected: unsupported landing approach entrance waypoint type. Only ORBIT_TO_ALT or WAYPOINT "
+      "allowed."]),
+    ([do(DO_LAND_START), item(WP, 300, 0, 20), do(DO_LAND_START), item(LAND, 900, 0, 0)],
+     ["Mission rejected: more than one land start."]),
+    ([item(WP, 300, 0, 20), do(DO_LAND_START), do(RTL)],
+     ["Mission rejected: land start item before RTL item not possible."]),
+    ([item(WP, 300, 0, 20), item(LAND, 900, 0, 0), do(DO_LAND_START)],
+     ["Mission rejected: invalid land start."]),
+])
+def test_fixed_wing_missions_with_a_bad_landing_are_rejected_with_px4s_texts(items, texts):
+    r = Rig()
+    r.place(0, 0, 0, landed=True)
+    r.step()
+    r.upload(items)
+    assert not r.result.valid and r.texts == texts
+
+
+def test_the_landing_checks_are_fixed_wing_only_and_a_tangent_approach_counts_from_the_circle():
+    steep = [item(WP, 300, 0, 30), item(LAND, 600, 0, 0)]
+    r = Rig(VEHICLE_TYPE_ROVER)
+    r.place(0, 0, 0, landed=True)
+    r.step()
+    r.upload(steep)
+    assert r.result.valid
+    r = Rig()
+    r.place(0, 0, 0, landed=True)
+    r.step()
+    r.upload([item(LOITER_TO_ALT, 0, 0, 25, p3=-80), item(LAND, 300, 0, 0)])  # 25 m over 289 m: 4.9°
+    assert r.result.valid and not r.texts
