@@ -10,7 +10,8 @@ Items (``mission_item_to_position_setpoint`` / ``is_mission_item_reached``):
   a multicopter's).
 * NAV_LOITER_UNLIM / NAV_LOITER_TIME / NAV_LOITER_TO_ALT → LOITER (param3 radius, negative =
   counter-clockwise, 0 = NAV_LOITER_RAD); reached within NAV_ACC_RAD + radius and the altitude
-  acceptance; then LOITER_TIME holds param1 s, LOITER_UNLIM is never left.
+  acceptance; then LOITER_TIME holds param1 s, LOITER_UNLIM is never left. A rover drives to a
+  loiter item's point (POSITION).
 * NAV_TAKEOFF → fixed wing: TAKEOFF to the item's altitude (at least MIS_TAKEOFF_ALT above
   home), reached once above it; rover: POSITION reached within NAV_ACC_RAD.
 * NAV_LAND → fixed wing: LAND at the item (touchdown altitude = the item's), previous = the
@@ -140,6 +141,7 @@ class NavMission:
         self.finished = False
         self.started = True
         self._entered = False
+        self._takeoff_first = False
 
     def update(self, ctx: NavContext, prev: PositionSetpoint, cur: PositionSetpoint,
                nxt: PositionSetpoint) -> tuple[PositionSetpoint, PositionSetpoint, PositionSetpoint] | None:
@@ -199,6 +201,7 @@ class NavMission:
             self.current = resolved
             it = self.items[resolved]
             self._reached_us, self._hold_s, self._delay = -1, 0.0, False
+            self._takeoff_first = False
             if it.nav_cmd in POSITION_COMMANDS:
                 if ctx.fixed_wing and ctx.landed and it.nav_cmd not in (CMD_NAV_TAKEOFF, CMD_NAV_LAND):
                     self._takeoff_first = True
@@ -273,7 +276,7 @@ class NavMission:
             self._reached_us = now
             if it.nav_cmd == CMD_NAV_LOITER_TIME:
                 self._hold_s = max(0.0, it.params[0])
-            elif it.nav_cmd == CMD_NAV_LOITER_UNLIM and ctx.fixed_wing:
+            elif it.nav_cmd == CMD_NAV_LOITER_UNLIM:
                 self._hold_s = math.inf
         return now - self._reached_us >= self._hold_s * 1e6
 

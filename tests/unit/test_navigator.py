@@ -331,10 +331,9 @@ def test_fixed_wing_mission_sequences_waypoints_with_previous_current_next():
     assert r.result.seq_current == 2 and r.cur.type == SETPOINT_TYPE_LOITER
     assert r.cur.loiter_direction_counter_clockwise and not r.triplet.next.valid
     r.place(60, 300, 60)  # on the circle: NAV_ACC_RAD + radius
-    r.step()
-    r.step(int(4.9 / 0.05))
+    r.step(96)  # 4.8 s of the 5 s inside the circle
     assert not r.result.complete
-    r.step(3)
+    r.step(6)
     assert r.result.complete and r.result.finished and r.result.seq_reached == 2
     assert "Mission finished, loitering" in r.texts
     assert r.cur.type == SETPOINT_TYPE_LOITER and ne(r.cur) == (0.0, 300.0) and r.cur.loiter_radius == 60.0
@@ -425,7 +424,7 @@ def test_mission_return_item_and_set_current_commands():
 
 def test_rover_mission_ignores_altitude_and_stops_at_the_end():
     r = Rig(VEHICLE_TYPE_ROVER)
-    r.upload([item(WP, 20, 0, 0), item(WP, 20, 20, 0), item(LOITER_UNLIM, 0, 20, 0)])
+    r.upload([item(WP, 20, 0, 0), item(WP, 20, 20, 0), item(LOITER_TIME, 0, 20, 0, p1=2)])
     r.place(0, 0, 0, landed=True)
     r.mode(NavState.AUTO_MISSION)
     assert r.cur.type == SETPOINT_TYPE_POSITION and ne(r.cur) == (20.0, 0.0)
@@ -436,8 +435,21 @@ def test_rover_mission_ignores_altitude_and_stops_at_the_end():
     r.step()
     assert r.result.seq_current == 2 and r.cur.type == SETPOINT_TYPE_POSITION  # a rover does not circle
     r.place(1, 20, 0, landed=True)
-    r.step()
+    r.step(36)  # 1.8 s of the 2 s
+    assert not r.result.complete
+    r.step(6)
     assert r.result.complete and r.cur.type == SETPOINT_TYPE_IDLE and ne(r.cur) == (0.0, 20.0)
+
+
+def test_loiter_unlimited_is_never_left():
+    for vehicle in (VEHICLE_TYPE_FIXED_WING, VEHICLE_TYPE_ROVER):
+        r = Rig(vehicle)
+        r.upload([item(LOITER_UNLIM, 30, 0, 40), item(WP, 500, 0, 40)])
+        r.place(0, 0, 40, landed=vehicle == VEHICLE_TYPE_ROVER)
+        r.mode(NavState.AUTO_MISSION)
+        r.place(30, 0, 40, landed=vehicle == VEHICLE_TYPE_ROVER)
+        r.step(400)
+        assert r.result.seq_current == 0 and r.result.seq_reached == -1
 
 
 # --- RTL and land ----------------------------------------------------------------------------
@@ -459,9 +471,9 @@ def test_fixed_wing_rtl_climbs_returns_descends_loiters_and_lands():
     r.place(0, 80, 45)
     r.step()
     assert rtl.phase == RtlPhase.HOLD and r.cur.type == SETPOINT_TYPE_LOITER
-    r.step(int(2.9 / 0.05))
+    r.step(56)  # 2.8 s of RTL_LAND_DELAY
     assert rtl.phase == RtlPhase.HOLD
-    r.step(3)
+    r.step(6)
     tr = r.triplet
     assert rtl.phase == RtlPhase.LAND and tr.current.type == SETPOINT_TYPE_LAND
     assert ne(tr.current) == (0.0, 0.0)
