@@ -24,6 +24,7 @@ PARAM_MODULES: tuple[str, ...] = (
     "fcu.allocation.params",
     "fcu.estimator.params",
     "fcu.land_detector.params",
+    "fcu.airspeed_selector.params",
     "fcu.mavlink.params",
     "fcu.rc.params",
     "fcu.output.params",
