@@ -180,10 +180,28 @@ def test_ackermann_circle_is_closed():
     assert u > 0.3
 
 
-def test_ackermann_reversing_turns_the_other_way():
-    rover = ackermann()
-    run(rover, 5.0, (-0.6,), (1.0,))
-    assert rover.velocity_body[0] < -0.5 and rover.rates_frd[2] < -0.1
+def test_ackermann_reversing_turns_as_sih_or_as_a_car():
+    """SIH's |u|·δ turns a reversing rover right with right steering; corrected: left."""
+    sih = ackermann()
+    run(sih, 5.0, (-0.6,), (1.0,))
+    assert sih.velocity_body[0] < -0.5 and sih.rates_frd[2] > 0.1
+    car = ackermann(sih_lateral=False)
+    run(car, 5.0, (-0.6,), (1.0,))
+    assert car.velocity_body[0] < -0.5 and car.rates_frd[2] < -0.1
+
+
+@pytest.mark.parametrize("sih_lateral, centripetal", [(True, 2.0), (False, 1.0)], ids=["sih", "corrected"])
+def test_ackermann_side_slip_in_a_steady_turn(sih_lateral, centripetal):
+    """Steady lateral balance C·δ − 2·C·v/u − D·v = k·m·u·r (D: rolling friction and drag along
+    the velocity): SIH's literal equations count the centripetal term twice (k = 2), the
+    corrected model once."""
+    rover = ackermann(sih_lateral=sih_lateral)
+    run(rover, 10.0, (1.0,), (0.6,))
+    (u, v), r = rover.velocity_body, rover.rates_frd[2]
+    c, delta, m, speed = 500.0, 0.6 * 0.5236, 20.0, math.hypot(u, v)
+    resistance = m * MU_R_G / speed + 50.0 * speed
+    assert v == pytest.approx((c * delta - centripetal * m * u * r) / (2.0 * c / u + resistance), abs=1e-3)
+    assert r > 1.0
 
 
 def test_ackermann_no_yaw_at_standstill():
@@ -363,6 +381,7 @@ def test_entries_are_registered_and_named_by_their_airframes(entry, cls, airfram
     assert type(model) is cls and model.vehicle_type == "rover" and model.hover_thrust is None
     assert model.on_ground and model.position_ned == (0.0, 0.0, 0.0)
     assert model.config == config_of(defaults, steer_max_rad=defaults.get("EMU_RV_STR_MAX", 0.5236))
+    assert model.config.sih_lateral, "PX4 SIH's equations by default"
     assert defaults["MAV_TYPE"] == 10
 
 

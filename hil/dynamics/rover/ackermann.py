@@ -5,18 +5,22 @@ Inputs (PX4 ``rover_ackermann``): ``motors[0]`` drive throttle t in [-1, 1] (+ f
 
 * Actuators: both follow their command with SIH's first-order lag SIH_T_TAU; the steering angle
   δ = EMU_RV_STR_MAX·steering then moves at most EMU_RV_STR_RATE·dt (a servo's slew; SIH has
-  none, PX4's controller limits it with RA_STR_RATE_LIM).
+  none; the default 10.47 rad/s is a hobby servo's 0.1 s per 60°, faster than PX4's
+  RA_STR_RATE_LIM of 360°/s, so the controller's limit governs).
 * Drive: F_x = EMU_RV_F_MAX·t (SIH MAX_THROTTLE_FORCE), no back-EMF: the top speed is where
   drive, rolling friction and the quadratic drag SIH_KDV balance (defaults: 2.6 m/s).
 * Above SIH's rolling threshold (|u| > 0.05 m/s) SIH's linear bicycle model with cornering
-  stiffness C = EMU_RV_CORNER and wheelbase L = EMU_RV_WHL_BASE: lateral tyre force
-  C·δ − 2·C·v/|u|, yaw moment C·L·(δ·sgn u − L·r/|u|). In steady state r = u·δ/L: the turn radius
-  is L/δ (the linearised Ackermann radius L/tan δ).
-* Two departures from SIH, both physical: SIH adds its lateral *acceleration* (which already
-  holds the −|u|·r of the rotating frame) as a force on top of the inertial integration, so the
-  centripetal term counts twice; here the tyre force alone acts and the frame rotation supplies
-  the rest. SIH's yaw moment uses |u|·δ, so reversing turns the same way as driving forward; here
-  sgn(u)·δ turns a reversing car the other way, as a real one does.
+  stiffness C = EMU_RV_CORNER and wheelbase L = EMU_RV_WHL_BASE. With EMU_RV_SIH_LAT = 1 (the
+  default) SIH's equations as they are: lateral force m·a_y = C·δ − m·|u|·r − 2·C·v/|u| and yaw
+  moment C·L·δ − C·L²·r/|u|. In steady state r = |u|·δ/L (without SIH_KDW): the turn radius is
+  L/δ, the linearised Ackermann radius L/tan δ.
+* SIH's equations have two faults, kept by default for fidelity: a_y is the bicycle model's
+  body-frame lateral acceleration, which already holds the rotating frame's −u·r, yet SIH applies
+  m·a_y as a force in its inertial integration, so the centripetal term counts twice (the rover
+  slides outwards more); and |u|·δ makes a reversing rover turn the same way as a forward one.
+  EMU_RV_SIH_LAT = 0 corrects both: lateral tyre force C·δ − 2·C·v/|u| (the frame rotation
+  supplies the rest) and yaw moment C·L·(δ·sgn u − L·r/|u|), so reversing turns the other way as
+  a real car does.
 * Friction, drag and integration: :mod:`hil.dynamics.rover.planar` (SIH's static, kinetic and
   rolling friction: at rest |F_x| must exceed μ_s·m·g, t > 0.245 with the defaults, to move).
 """
@@ -46,6 +50,7 @@ class AckermannRover(PlanarRover):
         self._srate = config.steer_rate_max_radps
         self._c = config.cornering_n_per_rad
         self._l = config.wheel_base_m
+        self._literal = config.sih_lateral
 
     def _stop_actuators(self) -> None:
         self._thr = 0.0
@@ -79,4 +84,6 @@ class AckermannRover(PlanarRover):
             return fx, 0.0, 0.0, 0.0, 0.0, 0.0
         c = self._c
         cl = c * self._l
+        if self._literal:
+            return fx, 0.0, c * delta - self._m * au * self._r, 2.0 * c / au, cl * delta, cl * self._l / au
         return fx, 0.0, c * delta, 2.0 * c / au, (cl * delta if u > 0.0 else -cl * delta), cl * self._l / au

@@ -7,7 +7,7 @@ constants below are ``static constexpr`` in SIH's Ackermann model
 vehicle entry sets its own defaults with ``param_defaults``.
 """
 
-from fcu.params import param_float
+from fcu.params import param_bool, param_float
 
 PARAMS = (
     param_float("EMU_RV_F_MAX", 400.0, 0.0, 10000.0, "N",
@@ -25,4 +25,6 @@ PARAMS = (
     param_float("EMU_RV_MU_S", 0.5, 0.0, 2.0, "", "Rover static coefficient of friction (SIH MU_S)"),
     param_float("EMU_RV_MU_K", 0.4, 0.0, 2.0, "", "Rover kinetic coefficient of friction (SIH MU_K)"),
     param_float("EMU_RV_MU_R", 0.3, 0.0, 2.0, "", "Rover rolling coefficient of friction (SIH MU_R)"),
+    param_bool("EMU_RV_SIH_LAT", True,
+               "Ackermann lateral dynamics: 1 = PX4 SIH's equations as they are, 0 = corrected"),
 )

@@ -17,9 +17,10 @@ motor back-EMF, tyre slip), which the body integrates as follows:
   the step's ODE (a velocity that would reverse within the step stops at 0 instead); below the
   rolling threshold μ·g·dt is taken off the speed after the step, stopping but never reversing
   it, so at rest a drive force below μ_s·m·g does not move the vehicle (SIH's static rule).
-* The velocity is fixed in NED while the body turns by the step's mean yaw rate (the body
-  components rotate by −Δψ: the centripetal coupling), the position advances by the mean of the
-  old and new NED velocities (SIH's trapezoid). Speeds are clamped to :data:`SPEED_LIMIT_MPS`
+* The velocity is fixed in NED while the body turns (the body components rotate by −Δψ: the
+  centripetal coupling), split around the force update: half a step at the old yaw rate before,
+  half at the new one after (second order, no bias in a steady turn). The position advances by
+  the mean of the old and new NED velocities (SIH's trapezoid). Speeds are clamped to :data:`SPEED_LIMIT_MPS`
   and the yaw rate to SIH's ±6π rad/s.
 * ``accel_ned`` is the velocity change over the step divided by dt (z: 0), so the
   accelerometer (``specific_force_frd``) reads the body's horizontal acceleration and −g on z.
@@ -71,6 +72,8 @@ class RoverConfig:
         steer_rate_max_radps: rad/s, steering servo slew rate, 0 = unlimited (EMU_RV_STR_RATE).
         cornering_n_per_rad: N/rad, lateral tyre stiffness per axle (EMU_RV_CORNER).
         mu_static, mu_kinetic, mu_rolling: friction coefficients (EMU_RV_MU_S/K/R).
+        sih_lateral: Ackermann lateral model: True = PX4 SIH's equations as they are, False =
+            corrected (EMU_RV_SIH_LAT; see :mod:`hil.dynamics.rover.ackermann`).
         gravity: m/s².
     """
 
@@ -89,6 +92,7 @@ class RoverConfig:
     mu_static: float = 0.5
     mu_kinetic: float = 0.4
     mu_rolling: float = 0.3
+    sih_lateral: bool = True
     gravity: float = GRAVITY
 
     def __post_init__(self) -> None:
@@ -123,6 +127,7 @@ def rover_config_from_params(params: Parameters) -> RoverConfig:
         cornering_n_per_rad=get("EMU_RV_CORNER", d.cornering_n_per_rad),
         mu_static=get("EMU_RV_MU_S", d.mu_static), mu_kinetic=get("EMU_RV_MU_K", d.mu_kinetic),
         mu_rolling=get("EMU_RV_MU_R", d.mu_rolling),
+        sih_lateral=bool(get("EMU_RV_SIH_LAT", d.sih_lateral)),
     )
 
 
@@ -238,7 +243,14 @@ class PlanarRover:
             self._alpha = 1.0 - math.exp(-dt_s / self._tau) if self._tau > 0.0 else 1.0
         fx, kx, fy, ky, mz, kr = self._drive(motors, servos, dt_s, self._alpha)
         self.time_s += dt_s
-        u, v, r = self._u, self._v, self._r
+        u0, v0, r = self._u, self._v, self._r
+        u, v = u0, v0
+        psi = self._psi
+        if r != 0.0:
+            h = 0.5 * r * dt_s
+            c, s = math.cos(h), math.sin(h)
+            u, v = u * c + v * s, v * c - u * s
+            psi += h
         m = self._m
         speed = math.sqrt(u * u + v * v)
         kd = self._kdv * speed
@@ -269,23 +281,21 @@ class PlanarRover:
                 f = 1.0 - dv / s1
                 u1 *= f
                 v1 *= f
-        u1 = min(max(u1, -SPEED_LIMIT_MPS), SPEED_LIMIT_MPS)
-        v1 = min(max(v1, -SPEED_LIMIT_MPS), SPEED_LIMIT_MPS)
-        if r1 == 0.0 and r == 0.0:
-            u2, v2 = u1, v1
-        else:
-            dpsi = 0.5 * (r + r1) * dt_s
-            c, s = math.cos(dpsi), math.sin(dpsi)
-            u2 = u1 * c + v1 * s
-            v2 = v1 * c - u1 * s
-            psi = self._psi + dpsi
+        u2 = min(max(u1, -SPEED_LIMIT_MPS), SPEED_LIMIT_MPS)
+        v2 = min(max(v1, -SPEED_LIMIT_MPS), SPEED_LIMIT_MPS)
+        if r1 != 0.0:
+            h = 0.5 * r1 * dt_s
+            c, s = math.cos(h), math.sin(h)
+            u2, v2 = u2 * c + v2 * s, v2 * c - u2 * s
+            psi += h
+        if r != 0.0 or r1 != 0.0:
             if psi > math.pi or psi < -math.pi:
                 psi = math.atan2(math.sin(psi), math.cos(psi))
             self._psi = psi
-            h = 0.5 * psi
-            self.q = (math.cos(h), 0.0, 0.0, math.sin(h))
+            half = 0.5 * psi
+            self.q = (math.cos(half), 0.0, 0.0, math.sin(half))
         self._u, self._v, self._r = u2, v2, r1
-        if u2 == 0.0 and v2 == 0.0 and u == 0.0 and v == 0.0:
+        if u2 == 0.0 and v2 == 0.0 and u0 == 0.0 and v0 == 0.0:
             self.accel_ned = ZERO3
             self.rates_frd = (0.0, 0.0, r1)
             return
