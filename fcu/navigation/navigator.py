@@ -40,6 +40,9 @@ Modes (PX4's navigator mode classes):
   altitude, no previous (a circular approach of NAV_LOITER_RAD); rover: IDLE.
 * Any other nav state: the triplet is published once as invalid (PX4 ``reset_triplets``).
 
+Without a land detector (no ``vehicle_land_detected`` yet) the vehicle counts as landed while
+disarmed and as flying while armed.
+
 MAV_CMD_DO_CHANGE_SPEED (param2 m/s > 0, else the default) sets ``cruising_speed`` of the
 setpoints until the next mode change; ACK ACCEPTED. The triplet is published when it changes.
 
@@ -163,7 +166,7 @@ class Navigator:
             vx=lp.vx if lp is not None else 0.0, vy=lp.vy if lp is not None else 0.0,
             home_lat=h.lat if home_ok else NAN, home_lon=h.lon if home_ok else NAN,
             home_alt=h.alt if home_ok else NAN, home_valid=home_ok,
-            landed=True if land is None else land.landed, armed=status.armed,
+            landed=not status.armed if land is None else land.landed, armed=status.armed,
             vehicle_type=status.vehicle_type, param=self.param)
 
     def _ack(self, c: VehicleCommand, result: VehicleCmdResult) -> None:
