@@ -8,15 +8,17 @@ Per step of dt seconds a type's ``_drive`` returns its wheel forces as a body fo
 and a yaw moment mz Nm, each with a linear damping coefficient (kx, ky N/(m/s), kr Nm/(rad/s):
 motor back-EMF, tyre slip), which the body integrates as follows:
 
-* Quadratic drag SIH_KDV·|V|·V (V the body velocity) and angular damping SIH_KDW·r join the
-  linear terms (drag linearised at the speed at the start of the step).
+* Quadratic drag SIH_KDV·|V|·V (V the body velocity; SIH squares each NED component, which
+  makes the drag depend on the heading) and angular damping SIH_KDW·r join the linear terms
+  (drag linearised at the speed at the start of the step).
 * Each axis advances exactly for its linear ODE ẋ = a − k·x with a, k held over the step
   (x → a/k + (x − a/k)·e^(−k·dt)), so stiff tyre terms stay stable at any dt.
 * Coulomb friction as PX4 SIH's rover: μ·m·g against the velocity, μ = SIH MU_S (static,
   |V| < 0.01 m/s), MU_K (kinetic, < 0.05 m/s) or MU_R (rolling). Rolling friction is a force in
   the step's ODE (a velocity that would reverse within the step stops at 0 instead); below the
   rolling threshold μ·g·dt is taken off the speed after the step, stopping but never reversing
-  it, so at rest a drive force below μ_s·m·g does not move the vehicle (SIH's static rule).
+  it, so at rest a drive force below μ_s·m·g does not move the vehicle (SIH's static rule), and
+  without a drive force a vehicle in the kinetic band stops at once (SIH's rule too).
 * The velocity is fixed in NED while the body turns (the body components rotate by −Δψ: the
   centripetal coupling), split around the force update: half a step at the old yaw rate before,
   half at the new one after (second order, no bias in a steady turn). The position advances by
@@ -272,6 +274,8 @@ class PlanarRover:
         if rolling:
             if u1 * u + v1 * v < 0.0:
                 u1 = v1 = 0.0
+        elif speed >= STATIC_THRESHOLD_MPS and fx == 0.0 and fy == 0.0:
+            u1 = v1 = 0.0
         else:
             dv = (mu_s if speed < STATIC_THRESHOLD_MPS else mu_k) * dt_s
             s1 = math.sqrt(u1 * u1 + v1 * v1)
