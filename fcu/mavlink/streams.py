@@ -272,6 +272,7 @@ class StreamEncoder:
         self._c_vehicle_global_position = bus.channel(topics.vehicle_global_position)
         self._c_vehicle_land_detected = bus.channel(topics.vehicle_land_detected)
         self._c_vehicle_local_position = bus.channel(topics.vehicle_local_position)
+        self._c_airspeed_validated = bus.channel(topics.airspeed_validated)
         self._c_vehicle_local_position_setpoint = bus.channel(topics.vehicle_local_position_setpoint)
         self._c_vehicle_rates_setpoint = bus.channel(topics.vehicle_rates_setpoint)
         self._c_vehicle_status = bus.channel(topics.vehicle_status)
@@ -585,6 +586,8 @@ class StreamEncoder:
             0, 0, 0, 0, 0, 0, 0, 0)
 
     def vfr_hud(self, now_us: int) -> bytes | None:
+        """airspeed: airspeed_validated's CAS as PX4 (NaN while the selector has no source);
+        the ground speed where no airspeed selector runs (multicopter)."""
         lp = self._c_vehicle_local_position.latest
         if lp is None:
             return None
@@ -598,7 +601,9 @@ class StreamEncoder:
             if vals:
                 throttle = _i(100.0 * sum(vals) / len(vals), 0, 100)
         alt = gp.alt if gp is not None else -lp.z
-        return _VFR_HUD.pack(speed, speed, alt, -lp.vz, heading, throttle)
+        aspd = self._c_airspeed_validated.latest
+        airspeed = aspd.calibrated_airspeed_m_s if aspd is not None else speed
+        return _VFR_HUD.pack(airspeed, speed, alt, -lp.vz, heading, throttle)
 
     def altitude(self, now_us: int) -> bytes | None:
         lp = self._c_vehicle_local_position.latest
