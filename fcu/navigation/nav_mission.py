@@ -121,6 +121,17 @@ class NavMission:
         self._entered = False
         self._land_start = next((i for i, it in enumerate(self.items) if it.nav_cmd == CMD_DO_LAND_START), -1)
 
+    @property
+    def land_start(self) -> int:
+        """Index of the mission's DO_LAND_START (−1: none)."""
+        return self._land_start
+
+    def landing_entry(self) -> StoredItem | None:
+        """The first position item after DO_LAND_START (where a mission landing starts), or None."""
+        if self._land_start < 0:
+            return None
+        return next((it for it in self.items[self._land_start + 1:] if it.nav_cmd in POSITION_COMMANDS), None)
+
     def set_current(self, seq: int, reset_jumps: bool = False) -> bool:
         """MISSION_SET_CURRENT / DO_SET_MISSION_CURRENT / MISSION_START param1; False if ``seq``
         is not in the mission."""

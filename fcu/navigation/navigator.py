@@ -29,7 +29,11 @@ Modes (PX4's navigator mode classes):
   fixed wing, the landing checks of :mod:`fcu.navigation.fw_feasibility`); MISSION_START
   param1, DO_SET_MISSION_CURRENT (ACK ACCEPTED / DENIED) and MISSION_SET_CURRENT move the current
   item.
-* AUTO_RTL (``rtl_direct.cpp``, RTL_TYPE 0, home as destination): fixed wing: CLIMB (LOITER at
+* AUTO_RTL, fixed wing with a valid mission that has a landing pattern (DO_LAND_START) and
+  RTL_TYPE 1, 2 or 4, or 3 with the pattern closer than home (PX4 ``rtl_mission_fast.cpp``): the
+  mission from its DO_LAND_START on, to touchdown (``mission_result`` keeps the mission's own
+  progress). Rally points are not used.
+* AUTO_RTL otherwise (``rtl_direct.cpp``, home as destination): fixed wing: CLIMB (LOITER at
   the entry point up to the return altitude, as the multicopter's return altitude: RTL_RETURN_ALT,
   RTL_CONE_ANG, RTL_MIN_DIST), RETURN (LOITER over home at that altitude), DESCEND (LOITER over
   home at RTL_DESCEND_ALT), HOLD RTL_LAND_DELAY s (−1: stay), LAND at home (touchdown at the home
@@ -125,6 +129,7 @@ class Navigator:
         self._mission_sub = bus.subscribe(t.mission)
         self.mission = NavMission()
         self.rtl = NavRtl()
+        self._rtl_mission: NavMission | None = None
         self.triplet = PositionSetpointTriplet(0)
         self._dirty = False
         self._invalid_sent = True
@@ -301,6 +306,10 @@ class Navigator:
         elif nav_state == NavState.AUTO_MISSION:
             self.mission.activate(ctx)
         elif nav_state == NavState.AUTO_RTL:
+            self._rtl_mission = self._mission_landing(ctx)
+            if self._rtl_mission is not None:
+                self._rtl_mission.activate(ctx)
+                return
             self.rtl.activate(ctx)
             for text, sev in self.rtl.texts:
                 self._log(ctx.now_us, text, sev)
@@ -308,6 +317,23 @@ class Navigator:
             self._set(*self.rtl.triplet)
         elif nav_state == NavState.AUTO_LAND:
             self._set(None, land_here(ctx) if ctx.fixed_wing and not ctx.landed else idle(ctx), None)
+
+    def _mission_landing(self, ctx: NavContext) -> NavMission | None:
+        """The mission landing a fixed-wing return flies (RTL_TYPE 1, 2, 4: the mission's landing
+        pattern when it has one; 3: when its start is closer than home), or None for the direct
+        return home."""
+        rtl_type = int(self.param("RTL_TYPE"))
+        m = self.mission
+        entry = m.landing_entry() if self._valid and ctx.fixed_wing and rtl_type != 0 else None
+        if entry is None:
+            return None
+        if rtl_type == 3 and ctx.home_valid:
+            to_home = horizontal_distance(ctx.lat, ctx.lon, ctx.home_lat, ctx.home_lon)
+            if to_home <= horizontal_distance(ctx.lat, ctx.lon, entry.lat, entry.lon):
+                return None
+        landing = NavMission()
+        landing.load(m.items, m.mission_id, m.land_start)
+        return landing
 
     def _takeoff_start(self, ctx: NavContext) -> None:
         self._takeoff_done = False
@@ -358,6 +384,13 @@ class Navigator:
             for command, params in m.commands:
                 self._issue(ctx.now_us, command, params)
             m.commands.clear()
+        elif nav_state == NavState.AUTO_RTL and self._rtl_mission is not None:
+            rm = self._rtl_mission
+            new = rm.update(ctx, tr.previous, tr.current, tr.next)
+            if new is not None:
+                self._set(*new)
+            rm.texts.clear()
+            rm.commands.clear()
         elif nav_state == NavState.AUTO_RTL:
             if self.rtl.update(ctx):
                 self._set(*self.rtl.triplet)

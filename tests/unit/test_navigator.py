@@ -617,3 +617,28 @@ def test_the_landing_checks_are_fixed_wing_only_and_a_tangent_approach_counts_fr
     r.step()
     r.upload([item(LOITER_TO_ALT, 0, 0, 25, p3=-80), item(LAND, 300, 0, 0)])  # 25 m over 289 m: 4.9°
     assert r.result.valid and not r.texts
+
+
+def test_fixed_wing_rtl_flies_the_mission_landing_for_rtl_type_1_and_the_closer_one_for_3():
+    plan = [item(WP, 600, 0, 60), do(DO_LAND_START), item(WP, 600, 500, 25), item(LAND, 200, 500, 0)]
+    r = Rig(RTL_TYPE=1)
+    r.upload(plan)
+    r.place(900, -300, 80)
+    r.mode(NavState.AUTO_RTL)
+    tr = r.triplet
+    assert tr.current.type == SETPOINT_TYPE_POSITION and ne(tr.current) == (600.0, 500.0)
+    assert tr.next.type == SETPOINT_TYPE_LAND and r.result.seq_current == 0  # the mission's own progress
+    r.place(600, 495, 27)
+    r.step()
+    assert r.cur.type == SETPOINT_TYPE_LAND and ne(r.cur) == (200.0, 500.0)
+    r0 = Rig(RTL_TYPE=0)
+    r0.upload(plan)
+    r0.place(900, -300, 80)
+    r0.mode(NavState.AUTO_RTL)
+    assert r0.cur.type == SETPOINT_TYPE_LOITER and ne(r0.cur) == (0.0, 0.0)
+    for where, landing in (((700, 500, 80), True), ((50, -50, 80), False)):
+        r3 = Rig(RTL_TYPE=3)
+        r3.upload(plan)
+        r3.place(*where)
+        r3.mode(NavState.AUTO_RTL)
+        assert (ne(r3.cur) == (600.0, 500.0)) == landing
