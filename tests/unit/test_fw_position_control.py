@@ -9,7 +9,7 @@ import math
 import pytest
 
 from fcu.bus import Bus
-from fcu.control.fw.position_control import FixedwingPositionControl, FwPosCtrlMode, _euler
+from fcu.control.fw.position_control import FixedwingPositionControl, FwPosCtrlMode, quat_to_euler
 from fcu.control.fw.takeoff import STATE_FLYING, STATE_WAITING_FOR_LAUNCH, RunwayTakeoffState
 from fcu.geo import MapProjection
 from fcu.msg.airspeed import AirspeedValidated
@@ -103,7 +103,7 @@ class Rig:
     def att(self) -> tuple[float, float, float, float]:
         a = self.bus.latest(vehicle_attitude_setpoint)
         assert a is not None
-        roll, pitch, yaw = _euler(a.q_d)
+        roll, pitch, yaw = quat_to_euler(a.q_d)
         return roll, pitch, yaw, a.thrust_body[0]
 
 

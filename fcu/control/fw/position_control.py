@@ -126,7 +126,8 @@ def euler_to_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, 
             cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
 
 
-def _euler(q: tuple[float, float, float, float]) -> tuple[float, float, float]:
+def quat_to_euler(q: tuple[float, float, float, float]) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) rad, ZYX, of a body FRD → NED quaternion (w, x, y, z)."""
     w, x, y, z = q
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     s = 2.0 * (w * y - z * x)
@@ -296,7 +297,7 @@ class FixedwingPositionControl:
         s = self._subs
         att = s["vehicle_attitude"].update()
         if att is not None:
-            self._roll, self._pitch, self._yaw = _euler(att.q)
+            self._roll, self._pitch, self._yaw = quat_to_euler(att.q)
             w, x, y, z = att.q
             lp = self._lp
             r00, r10, r20 = 1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)
@@ -885,6 +886,7 @@ class FixedwingPositionControl:
                          straight: bool) -> None:
         p = self._p
         cur, prev = self._triplet.current, self._triplet.previous
+        self._report_special(now_us)
         min_as = self._min_airspeed(self._load_factor())
         airspeed_land = p["FW_LND_AIRSPD"] if p["FW_LND_AIRSPD"] > 1e-6 else min_as
         adj_min = min(min_as, airspeed_land)
