@@ -17,8 +17,8 @@ Items (``mission_item_to_position_setpoint`` / ``is_mission_item_reached``):
 * NAV_LAND → fixed wing: LAND at the item (touchdown altitude = the item's), previous = the
   approach (the item before it); reached when the land detector lands. Rover: POSITION, then stop.
 * DO_LAND_START marks the landing sequence (the altitude acceptance is off from there to the
-  NAV_LAND, as PX4's ``fw_on_mission_landing``); DO_CHANGE_SPEED param2 > 0 sets the cruising
-  speed (m/s) of the following setpoints, otherwise the default; DO_SET_HOME and
+  NAV_LAND, as PX4's ``fw_on_mission_landing``); DO_CHANGE_SPEED (:func:`change_speed`) sets the
+  cruising speed / throttle of the following setpoints; DO_SET_HOME and
   NAV_RETURN_TO_LAUNCH are issued to the commander; DO_JUMP as the multicopter mission
   (``getNonJumpItem``); NAV_DELAY holds param1 s; other DO_ items pass.
 
@@ -81,6 +81,15 @@ MAX_JUMP_ITERATION = 10
 _LOITERS = (CMD_NAV_LOITER_UNLIM, CMD_NAV_LOITER_TIME, CMD_NAV_LOITER_TO_ALT)
 
 
+def change_speed(speed: float, throttle_pct: float, throttle: float) -> tuple[float, float]:
+    """(cruising speed m/s, cruising throttle 0..1) after a DO_CHANGE_SPEED with param2 ``speed``
+    and param3 ``throttle_pct`` (PX4 navigator): a speed > 0 is taken and the throttle kept; else
+    the speed returns to the default (NaN) and a throttle > 0 % is taken, else the default too."""
+    if math.isfinite(speed) and speed > 0:
+        return speed, throttle
+    return NAN, throttle_pct / 100.0 if math.isfinite(throttle_pct) and throttle_pct > 0 else NAN
+
+
 class NavMission:
     """Mission sequencing for fixed wing and rover. The navigator loads plans with :meth:`load`,
     moves the current item with :meth:`set_current`, calls :meth:`activate` on entering the mode
@@ -98,6 +107,8 @@ class NavMission:
         self.finished = False
         self.cruise = NAN
         """m/s from DO_CHANGE_SPEED items (NaN = the controller's default)."""
+        self.throttle = NAN
+        """[0, 1] from DO_CHANGE_SPEED items (param3 %; NaN = the controller's default)."""
         self.commands: list[tuple[int, tuple[float, ...]]] = []
         self.texts: list[tuple[str, int]] = []
         self._jumps: list[int] = []
@@ -117,7 +128,7 @@ class NavMission:
         self.current = current_seq if 0 <= current_seq < len(self.items) else 0
         self.reached = -1
         self.started = self.complete = self.finished = False
-        self.cruise = NAN
+        self.cruise = self.throttle = NAN
         self._entered = False
         self._land_start = next((i for i, it in enumerate(self.items) if it.nav_cmd == CMD_DO_LAND_START), -1)
 
@@ -158,6 +169,14 @@ class NavMission:
                nxt: PositionSetpoint) -> tuple[PositionSetpoint, PositionSetpoint, PositionSetpoint] | None:
         """The new (previous, current, next) when they change, else None. ``prev``/``cur``/``nxt``
         are the triplet last published."""
+        new = self._update(ctx, prev, cur, nxt)
+        if new is not None:
+            for sp in new[1:]:
+                if sp.valid:
+                    sp.cruising_speed, sp.cruising_throttle = self.cruise, self.throttle
+        return new
+
+    def _update(self, ctx: NavContext, prev: PositionSetpoint, cur: PositionSetpoint, nxt: PositionSetpoint):
         if not self._entered:
             self._entered = True
             if self.complete or not self.items:
@@ -217,8 +236,8 @@ class NavMission:
                 if ctx.fixed_wing and ctx.landed and it.nav_cmd not in (CMD_NAV_TAKEOFF, CMD_NAV_LAND):
                     self._takeoff_first = True
                     alt = max(self._alt(ctx, it), ctx.base_alt() + float(ctx.param("MIS_TAKEOFF_ALT")))
-                    return (PositionSetpoint(), setpoint(SETPOINT_TYPE_TAKEOFF, ctx.lat, ctx.lon, alt,
-                                                         cruising_speed=self.cruise), PositionSetpoint())
+                    return (PositionSetpoint(), setpoint(SETPOINT_TYPE_TAKEOFF, ctx.lat, ctx.lon, alt),
+                            PositionSetpoint())
                 return self._position_item(ctx, it, cur)
             if it.nav_cmd == CMD_NAV_RETURN_TO_LAUNCH:
                 self.reached = resolved
@@ -231,7 +250,7 @@ class NavMission:
                 return None
             if it.nav_cmd == CMD_DO_CHANGE_SPEED:
                 speed = it.params[1]
-                self.cruise = speed if math.isfinite(speed) and speed > 0 else NAN
+                self.cruise, self.throttle = change_speed(speed, it.params[2], self.throttle)
             elif it.nav_cmd == CMD_DO_SET_HOME:
                 lat, lon, alt = (it.params[4], it.params[5], it.params[6]) if it.frame == FRAME_MISSION else \
                     (it.lat, it.lon, it.altitude)
@@ -246,17 +265,15 @@ class NavMission:
     def _item_setpoint(self, ctx: NavContext, it: StoredItem) -> PositionSetpoint:
         cmd, alt = it.nav_cmd, self._alt(ctx, it)
         if cmd in _LOITERS and ctx.fixed_wing:
-            return loiter(ctx, it.lat, it.lon, alt, radius=it.params[2], cruising_speed=self.cruise)
+            return loiter(ctx, it.lat, it.lon, alt, radius=it.params[2])
         if cmd == CMD_NAV_TAKEOFF and ctx.fixed_wing:
             alt = max(alt, ctx.base_alt() + float(ctx.param("MIS_TAKEOFF_ALT")))
             lat, lon = (it.lat, it.lon) if it.lat or it.lon else (ctx.lat, ctx.lon)
-            return setpoint(SETPOINT_TYPE_TAKEOFF, lat, lon, alt, cruising_speed=self.cruise)
+            return setpoint(SETPOINT_TYPE_TAKEOFF, lat, lon, alt)
         if cmd == CMD_NAV_LAND and ctx.fixed_wing:
-            return setpoint(SETPOINT_TYPE_LAND, it.lat, it.lon, alt, loiter_radius=ctx.loiter_radius(),
-                            cruising_speed=self.cruise)
+            return setpoint(SETPOINT_TYPE_LAND, it.lat, it.lon, alt, loiter_radius=ctx.loiter_radius())
         acc = it.params[1] if cmd == CMD_NAV_WAYPOINT and it.params[1] > 0 else NAN
-        return setpoint(SETPOINT_TYPE_POSITION, it.lat, it.lon, alt, acceptance_radius=acc,
-                        cruising_speed=self.cruise)
+        return setpoint(SETPOINT_TYPE_POSITION, it.lat, it.lon, alt, acceptance_radius=acc)
 
     def _next_setpoint(self, ctx: NavContext) -> PositionSetpoint:
         for it in self.items[self.current + 1:]:
@@ -312,8 +329,7 @@ class NavMission:
             c = cur if cur.valid and cur.type != SETPOINT_TYPE_IDLE else here(ctx, SETPOINT_TYPE_POSITION)
             is_loiter = c.type == SETPOINT_TYPE_LOITER
             current = loiter(ctx, c.lat, c.lon, c.alt, radius=c.loiter_radius if is_loiter else NAN,
-                             ccw=is_loiter and c.loiter_direction_counter_clockwise,
-                             cruising_speed=self.cruise)
+                             ccw=is_loiter and c.loiter_direction_counter_clockwise)
         else:
             text = "Mission finished, landed" if ctx.landed else "Mission finished, loitering"
             self.texts.append((text, Severity.INFO))

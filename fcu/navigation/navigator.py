@@ -47,8 +47,9 @@ Modes (PX4's navigator mode classes):
 Without a land detector (no ``vehicle_land_detected`` yet) the vehicle counts as landed while
 disarmed and as flying while armed.
 
-MAV_CMD_DO_CHANGE_SPEED (param2 m/s > 0, else the default) sets ``cruising_speed`` of the
-setpoints until the next mode change; ACK ACCEPTED. The triplet is published when it changes.
+MAV_CMD_DO_CHANGE_SPEED (:func:`fcu.navigation.nav_mission.change_speed`) sets
+``cruising_speed`` / ``cruising_throttle`` of the setpoints until the next mode change; ACK
+ACCEPTED. The triplet is published when it changes.
 
 Reads vehicle_status, vehicle_global_position, vehicle_local_position, home_position,
 vehicle_land_detected, mission, vehicle_command. Publishes position_setpoint_triplet,
@@ -76,7 +77,7 @@ from fcu.msg.status import VEHICLE_TYPE_FIXED_WING, VEHICLE_TYPE_ROVER, NavState
 from fcu.navigation.fw_feasibility import check_fixed_wing_landing
 from fcu.navigation.geofence import Geofence
 from fcu.navigation.mission_feasibility import check_mission
-from fcu.navigation.nav_mission import NavMission
+from fcu.navigation.nav_mission import NavMission, change_speed
 from fcu.navigation.nav_rtl import NavRtl
 from fcu.navigation.nav_setpoints import (
     NavContext,
@@ -148,6 +149,8 @@ class Navigator:
         self._result_key: tuple = ()
         self.cruise_override = NAN
         """m/s from MAV_CMD_DO_CHANGE_SPEED (NaN = default); cleared on a mode change."""
+        self.throttle_override = NAN
+        """[0, 1] from MAV_CMD_DO_CHANGE_SPEED param3 (NaN = default); cleared on a mode change."""
 
     def param(self, name: str) -> float | int:
         try:
@@ -190,7 +193,8 @@ class Navigator:
                     self._reposition = (cmd, now_us, (c.param1, c.param2, c.param3, c.param4, c.param5,
                                                       c.param6, c.param7))
             elif cmd == CMD_DO_CHANGE_SPEED:
-                self.cruise_override = c.param2 if math.isfinite(c.param2) and c.param2 > 0 else NAN
+                self.cruise_override, self.throttle_override = change_speed(
+                    c.param2, c.param3, self.throttle_override)
                 self._apply_cruise()
                 self._ack(c, VehicleCmdResult.ACCEPTED)
             elif cmd == CMD_MISSION_START and math.isfinite(c.param1) and c.param1 >= 0:
@@ -204,7 +208,7 @@ class Navigator:
         tr = self.triplet
         for sp in (tr.previous, tr.current, tr.next):
             if sp.valid:
-                sp.cruising_speed = self.cruise_override
+                sp.cruising_speed, sp.cruising_throttle = self.cruise_override, self.throttle_override
         self._dirty = True
 
     def _read_mission(self, now_us: int, ctx: NavContext | None) -> None:
@@ -252,10 +256,13 @@ class Navigator:
         cruise = self.cruise_override
         new = (prev if prev is not None else PositionSetpoint(), cur,
                nxt if nxt is not None else PositionSetpoint())
-        if math.isfinite(cruise):
-            for sp in new:
-                if sp.valid:
+        throttle = self.throttle_override
+        for sp in new:
+            if sp.valid:
+                if math.isfinite(cruise):
                     sp.cruising_speed = cruise
+                if math.isfinite(throttle):
+                    sp.cruising_throttle = throttle
         tr.previous, tr.current, tr.next = new
         self._dirty = True
 
@@ -475,7 +482,7 @@ class Navigator:
             nav_state == NavState.ORBIT and ctx.fixed_wing
         if key != self._key:
             if self._key is not None and nav_state != self._key[0]:
-                self.cruise_override = NAN
+                self.cruise_override = self.throttle_override = NAN
             self._key = key
             self._rover_goal = False
             if active:

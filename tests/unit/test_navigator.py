@@ -285,9 +285,13 @@ def test_do_change_speed_sets_the_cruising_speed_until_the_mode_changes():
     r = Rig()
     r.place(0, 0, 50)
     r.mode(NavState.AUTO_LOITER)
-    r.command(178, 0, 17)
+    r.command(178, 0, -1, 60)  # no speed: the throttle
     r.step()
-    assert r.cur.cruising_speed == 17.0 and r.acks.update().result == 0
+    assert math.isnan(r.cur.cruising_speed) and r.cur.cruising_throttle == pytest.approx(0.6)
+    r.command(178, 0, 17, 30)  # a speed: the throttle stays
+    r.step()
+    assert r.cur.cruising_speed == 17.0 and r.cur.cruising_throttle == pytest.approx(0.6)
+    assert [r.acks.update().result, r.acks.update().result] == [0, 0]
     r.mode(NavState.AUTO_RTL)
     assert math.isnan(r.cur.cruising_speed)
 
@@ -341,15 +345,17 @@ def test_fixed_wing_mission_sequences_waypoints_with_previous_current_next():
 
 def test_fixed_wing_mission_from_the_ground_takes_off_first_and_honours_do_items():
     r = Rig(MIS_TAKEOFF_ALT=30.0)
-    r.upload([item(TAKEOFF, 0, 0, 40), do(DO_CHANGE_SPEED, p1=0, p2=22), item(WP, 500, 0, 60),
+    r.upload([item(TAKEOFF, 0, 0, 40), do(DO_CHANGE_SPEED, p2=-1, p3=45), do(DO_CHANGE_SPEED, p2=22, p3=80),
+              item(WP, 500, 0, 60),
               do(DO_JUMP), item(WP, 0, 0, 60)])
     r.place(0, 0, 0, landed=True)
     r.mode(NavState.AUTO_MISSION)
     assert r.cur.type == SETPOINT_TYPE_TAKEOFF and r.cur.alt == pytest.approx(HOME[2] + 40)
     r.place(100, 0, 41, landed=False)
     r.step()
-    assert r.result.seq_current == 2 and r.result.seq_reached == 1
+    assert r.result.seq_current == 3 and r.result.seq_reached == 2
     assert r.cur.type == SETPOINT_TYPE_POSITION and r.cur.cruising_speed == 22.0
+    assert r.cur.cruising_throttle == pytest.approx(0.45)
     assert r.triplet.previous.type == SETPOINT_TYPE_POSITION and ne(r.triplet.previous) == (0.0, 0.0)
     r2 = Rig(MIS_TAKEOFF_ALT=30.0)
     r2.upload([item(WP, 400, 0, 20)])
