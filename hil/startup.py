@@ -34,6 +34,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from fcu.airspeed_selector import AirspeedSelector
 from fcu.allocation.module import ControlAllocator
 from fcu.bus import Bus
 from fcu.commander.commander import Commander
@@ -48,6 +49,7 @@ from fcu.control.mc.position_control import MulticopterPositionControl
 from fcu.control.mc.rate_control import MulticopterRateControl
 from fcu.control.rover import rover_module_for
 from fcu.estimator.module import EstimatorModule
+from fcu.land_detector.fixedwing import FixedwingLandDetector
 from fcu.land_detector.module import LandDetectorModule
 from fcu.land_detector.rover import RoverLandDetector
 from fcu.navigation.flight_mode_manager import FlightModeManager
@@ -133,6 +135,9 @@ control_allocator)."""
 
 FW_APPS: tuple[App, ...] = (
     ESTIMATOR,
+    App("airspeed_selector", lambda c: AirspeedSelector(c.bus, c.params)),
+    App("land_detector", lambda c: LandDetectorModule(c.bus, c.params,
+                                                      detector=FixedwingLandDetector(c.params, c.bus))),
     COMMANDER,
     App("failure_detector", lambda c: FailureDetector(c.bus, c.params)),
     App("navigator", lambda c: Navigator(c.bus, c.params)),
@@ -142,9 +147,10 @@ FW_APPS: tuple[App, ...] = (
     App("rate_control", lambda c: FixedwingRateControl(c.bus, c.params)),
     CONTROL_ALLOCATOR,
 )
-"""rc.fw_apps in tick order: ekf2, (airspeed_selector, ``land_detector start fixedwing``: not
-yet here), commander, failure_detector, navigator, geofence, fw_pos_control, fw_att_control,
-fw_rate_control, control_allocator (CA_AIRFRAME 1: motor + control surfaces)."""
+"""rc.fw_apps in tick order: ekf2, airspeed_selector (before the land detector and TECS, which
+read airspeed_validated), ``land_detector start fixedwing``, commander, failure_detector,
+navigator, geofence, fw_pos_control, fw_att_control, fw_rate_control, control_allocator
+(CA_AIRFRAME 1: motor + control surfaces)."""
 
 AUTOPILOT_APPS: dict[str, tuple[App, ...] | None] = {
     "multicopter": MC_APPS,
