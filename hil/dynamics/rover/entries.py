@@ -38,14 +38,13 @@ DIFFERENTIAL_DEFAULTS: dict[str, float | int] = {
 """Airframe 10048 ``sihsim_rover_differential`` (RD_WHEEL_TRACK 0.6 m) and this model's drive."""
 
 MECANUM_DEFAULTS: dict[str, float | int] = {
-    "MAV_TYPE": 10, "CA_R_REV": 15,
+    "MAV_TYPE": 10, "CA_AIRFRAME": 13, "CA_R_REV": 15,
     "PWM_MAIN_FUNC1": 101, "PWM_MAIN_FUNC2": 102, "PWM_MAIN_FUNC3": 103, "PWM_MAIN_FUNC4": 104,
     "SIH_MASS": 20.0, "SIH_IXX": 0.75, "SIH_IYY": 1.2167, "SIH_IZZ": 1.6667, "SIH_IXZ": 0.0, "SIH_KDW": 1.0,
     "EMU_RV_F_MAX": 400.0, "EMU_RV_V_MAX": 2.4, "EMU_RV_WHL_TRACK": 0.6, "EMU_RV_WHL_BASE": 0.5,
 }
 """Airframe 10049 ``sihsim_rover_mecanum`` (RM_WHEEL_TRACK 0.6 m; wheelbase 0.5 m chosen here)
-and this model's drive. PX4's CA_AIRFRAME 13 (Rover (Mecanum)) is beyond this emulator's
-CA_AIRFRAME range (0-9) and not set."""
+and this model's drive."""
 
 
 def _factory(cls: type[PlanarRover]) -> Callable[[Parameters], PlanarRover]:
