@@ -113,6 +113,7 @@ _CD90 = 1.98
 _ALPHA_BLEND = math.pi / 18.0
 _ETA = (0.0535, -0.2688, 0.5817)
 _MAX_FLAP_RAD = math.radians(70.0)
+_TABLE_HALF = 120
 
 
 def stall_angle_rad(aspect_ratio: float) -> float:
@@ -178,7 +179,7 @@ class _Plate:
     when the deflection changes); :meth:`loads` is the per-step evaluation."""
 
     __slots__ = ("px", "py", "pz", "c", "s", "area", "mac", "alpha0", "kp", "kn", "cf",
-                 "full_flap", "alpha_max", "alpha_min", "tau_f", "wash_k", "_def", "_terms")
+                 "full_flap", "alpha_max", "alpha_min", "tau_f", "wash_k", "_def", "_terms", "_table")
 
     def __init__(self, seg: AeroSegment) -> None:
         self.px, self.py, self.pz = seg.position_frd
@@ -202,6 +203,25 @@ class _Plate:
         self.wash_k = 2.0 / (math.pi * r * r) if r > 1e-4 else 0.0
         self._def = math.nan
         self._terms = (0.0, 0.0, 0.0, 0.0, 0.0)
+        self._table: tuple[tuple[float, float, float, float, float], ...] | None = None
+
+    def _interpolated_terms(self, d: float) -> tuple[float, float, float, float, float]:
+        """:meth:`_deflection_terms` interpolated linearly in a table over ±FLAP_MAX (steps of
+        FLAP_MAX/120, built on first use; exact outside the table): the Newton solves cost
+        ~20 µs, a new deflection arrives every step."""
+        table = self._table
+        if table is None:
+            step = FLAP_MAX_RAD / _TABLE_HALF
+            table = self._table = tuple(self._deflection_terms(k * step)
+                                        for k in range(-_TABLE_HALF, _TABLE_HALF + 1))
+        x = d / FLAP_MAX_RAD * _TABLE_HALF + _TABLE_HALF
+        if not 0.0 <= x <= 2 * _TABLE_HALF:
+            return self._deflection_terms(d)
+        k = min(int(x), 2 * _TABLE_HALF - 1)
+        f = x - k
+        a, b = table[k], table[k + 1]
+        return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]),
+                a[3] + f * (b[3] - a[3]), a[4] + f * (b[4] - a[4]))
 
     def _flat_cl(self, a: float) -> float:
         s = math.sin(a)
@@ -250,7 +270,7 @@ class _Plate:
             alpha += 2.0 * math.pi
         if deflection != self._def:
             self._def = deflection
-            self._terms = self._deflection_terms(deflection)
+            self._terms = self._interpolated_terms(deflection)
         shift, amax, amin, offset, cd90 = self._terms
         a = alpha - shift if not self.full_flap else alpha + deflection
 
