@@ -31,6 +31,7 @@ from fcu.msg.topics import actuator_motors, actuator_servos, rover_steering_setp
 from fcu.params import Parameters
 
 _NAN = math.nan
+_ZERO4 = (0.0, 0.0, 0.0, 0.0)
 MOTOR_COUNT = {"differential": 2, "ackermann": 1, "mecanum": 4}
 """How many motors each rover type drives (actuator_motors.control[0:n])."""
 
@@ -110,20 +111,23 @@ class ActControl:
         tx, ty = self.throttle
         st = self.steering
         last = self._motors_fb.peek()
-        c = last.control if last is not None else (0.0,) * NUM_MOTORS
-        c = tuple(v if v == v else 0.0 for v in c[:4])
+        c = last.control if last is not None else _ZERO4
+        c0, c1, c2 = c[0], c[1], c[2]
+        c0 = c0 if c0 == c0 else 0.0
+        c1 = c1 if c1 == c1 else 0.0
+        c2 = c2 if c2 == c2 else 0.0
         if self.kind == "differential":
             if tx == tx and st == st:
-                ax = throttle_control(self.slew_x, tx, (c[0] + c[1]) * 0.5, accel, decel, max_thr, dt)
+                ax = throttle_control(self.slew_x, tx, (c0 + c1) * 0.5, accel, decel, max_thr, dt)
                 self._motors(now_us, differential_mix(ax, st))
         elif self.kind == "mecanum":
             if tx == tx and ty == ty and st == st:
-                ax = throttle_control(self.slew_x, tx, (c[0] + c[1]) * 0.5, accel, decel, max_thr, dt)
-                ay = throttle_control(self.slew_y, ty, (c[2] - c[0]) * 0.5, accel, decel, max_thr, dt)
+                ax = throttle_control(self.slew_x, tx, (c0 + c1) * 0.5, accel, decel, max_thr, dt)
+                ay = throttle_control(self.slew_y, ty, (c2 - c0) * 0.5, accel, decel, max_thr, dt)
                 self._motors(now_us, mecanum_mix(ax, ay, st))
         else:
             if tx == tx:
-                self._motors(now_us, (throttle_control(self.slew_x, tx, c[0], accel, decel, max_thr, dt),))
+                self._motors(now_us, (throttle_control(self.slew_x, tx, c0, accel, decel, max_thr, dt),))
             if st == st:
                 self._servo(now_us, self._steer(st, dt))
 

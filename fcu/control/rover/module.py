@@ -100,6 +100,7 @@ class RoverModule:
         self.nav_state = -1
         self.control_mode = VehicleControlMode(0)
         self.sanity_failures: list[str] = []
+        self._stage_failures: tuple[list[str], ...] = tuple(stage.sanity() for stage in self._stages)
 
     def reset(self) -> None:
         """Forget every setpoint and integrator (mode change, disarm)."""
@@ -112,6 +113,7 @@ class RoverModule:
             self._gen = self._params.generation
             for stage in self._stages:
                 stage.refresh()
+            self._stage_failures = tuple(stage.sanity() for stage in self._stages)
         st = self.state
         att = self._att.update()
         if att is not None:
@@ -167,14 +169,15 @@ class RoverModule:
             self.sanity_failures = []
             self.act_control.stop(now_us)
             return
-        running = self._running(m)
-        failures = [n for stage, on in zip(self._stages, running, strict=True) if on for n in stage.sanity()]
-        self.sanity_failures = failures
-        if failures:
+        pos, att, rate, speed, act = running = self._running(m)
+        sf = self._stage_failures
+        if any(on and f for on, f in zip(running, sf, strict=True)):
+            self.sanity_failures = [n for on, f in zip(running, sf, strict=True) if on for n in f]
             self.act_control.stop(now_us)
             return
+        if self.sanity_failures:
+            self.sanity_failures = []
         st = self.state
-        pos, att, rate, speed, act = running
         if pos:
             self.pos_control.update(now_us, st)
         if att:
