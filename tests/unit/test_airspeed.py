@@ -242,3 +242,20 @@ def test_vfr_hud_airspeed_is_the_validated_calibrated_airspeed():
     assert vfr_airspeed_groundspeed(bus) == (12.5, 5.0)
     bus.publish(topics.airspeed_validated, AirspeedValidated(0))
     assert math.isnan(vfr_airspeed_groundspeed(bus)[0])
+
+
+# --- in the built-in world ----------------------------------------------------------------------
+@pytest.mark.parametrize("airframe, has_airspeed", [(10041, True), (4001, False)])
+def test_lockstep_airframe_has_airspeed_only_as_fixed_wing(airframe, has_airspeed):
+    from hil.runner import VehicleConfig
+    from hil.testing.lockstep import LockstepVehicle
+
+    with LockstepVehicle(VehicleConfig(airframe=airframe)) as v:
+        v.advance(3.0)
+        dp = v.topic("differential_pressure")
+        out = v.topic("airspeed_validated")
+        assert (dp is not None) == has_airspeed and (out is not None) == has_airspeed
+        if has_airspeed:
+            assert out.airspeed_source == AIRSPEED_SOURCE_SENSOR_1 and out.timestamp_us >= 2_900_000
+            assert abs(out.indicated_airspeed_m_s) < 1.0
+            assert v.topic("vehicle_land_detected").landed
