@@ -285,7 +285,7 @@ def test_doc_strict_fixed_wing_setpoint_types_are_executed(kind, gliding, mode):
     if kind == SETPOINT_TYPE_IDLE:
         assert r.att()[3] == 0.0 and r.att()[0] == pytest.approx(0.0)
     if gliding:
-        assert r.m._triplet.current.gliding_enabled and r.att()[3] == 0.0
+        assert r.m.position_setpoint.gliding_enabled and r.att()[3] == 0.0
 
 
 def test_firmware_offboard_ignores_the_type_bits():

@@ -619,6 +619,11 @@ class FixedwingPositionControl:
         texts.clear()
 
     @property
+    def position_setpoint(self) -> PositionSetpoint:
+        """The current setpoint being flown (the navigator's, or built from Offboard)."""
+        return self._triplet.current
+
+    @property
     def launch_state(self) -> int:
         return self.launch.state
 
