@@ -174,6 +174,10 @@ class AeroSegment:
     cl_alpha: float = 2.0 * math.pi
 
 
+_TABLES: dict[AeroSegment, tuple[tuple[float, float, float, float, float], ...]] = {}
+"""Flap-term tables by segment (pure functions of the segment's constants), shared by models."""
+
+
 class _Plate:
     """An :class:`AeroSegment`'s constants and its deflection-dependent terms (recomputed only
     when the deflection changes); :meth:`loads` is the per-step evaluation."""
@@ -203,17 +207,18 @@ class _Plate:
         self.wash_k = 2.0 / (math.pi * r * r) if r > 1e-4 else 0.0
         self._def = math.nan
         self._terms = (0.0, 0.0, 0.0, 0.0, 0.0)
-        self._table: tuple[tuple[float, float, float, float, float], ...] | None = None
+        table = _TABLES.get(seg)
+        if table is None:
+            step = FLAP_MAX_RAD / _TABLE_HALF
+            table = _TABLES[seg] = tuple(self._deflection_terms(k * step)
+                                         for k in range(-_TABLE_HALF, _TABLE_HALF + 1))
+        self._table = table
 
     def _interpolated_terms(self, d: float) -> tuple[float, float, float, float, float]:
         """:meth:`_deflection_terms` interpolated linearly in a table over ±FLAP_MAX (steps of
-        FLAP_MAX/120, built on first use; exact outside the table): the Newton solves cost
+        FLAP_MAX/120, built with the plate; exact outside the table): the Newton solves cost
         ~20 µs, a new deflection arrives every step."""
         table = self._table
-        if table is None:
-            step = FLAP_MAX_RAD / _TABLE_HALF
-            table = self._table = tuple(self._deflection_terms(k * step)
-                                        for k in range(-_TABLE_HALF, _TABLE_HALF + 1))
         x = d / FLAP_MAX_RAD * _TABLE_HALF + _TABLE_HALF
         if not 0.0 <= x <= 2 * _TABLE_HALF:
             return self._deflection_terms(d)
@@ -433,8 +438,10 @@ class FixedWing:
 
     def set_config(self, config: FixedWingConfig) -> None:
         """Change the physical constants, keeping the state."""
+        old = getattr(self, "config", None)
         self.config = config
-        self._plates = tuple(_Plate(s) for s in config.segments)
+        if old is None or old.segments != config.segments:
+            self._plates = tuple(_Plate(s) for s in config.segments)
         self._mass = config.mass_kg
         self._inertia = tuple(v for row in config.inertia for v in row)
         self._inertia_inv = _inv3(config.inertia)
