@@ -66,7 +66,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
 from fcu.params import Parameters, param_float
@@ -449,6 +449,12 @@ class FixedWing:
         self._alpha = 1.0
         self._pitch_max = math.radians(config.ground_pitch_max_deg)
         self.air_density = isa_density(config.origin_alt_amsl_m - self.position_ned[2])
+
+    def set_origin_altitude(self, alt_amsl_m: float) -> None:
+        """Altitude AMSL (m) of z = 0, for the air density (the run's home altitude)."""
+        if not math.isfinite(alt_amsl_m):
+            raise ValueError(f"origin altitude {alt_amsl_m!r} is not finite")
+        self.set_config(replace(self.config, origin_alt_amsl_m=float(alt_amsl_m)))
 
     def reset(self, position_ned: Vec3 = ZERO3, yaw: float = 0.0) -> None:
         """At rest at ``position_ned`` (m NED; z ≥ 0 means on the ground at z = 0), level,

@@ -41,6 +41,17 @@ def isa_air_density(alt_amsl_m: float) -> float:
     return ISA_RHO0 * (t / ISA_T0_K) ** 4.256
 
 
+def airspeed_sensor_for(bus: Bus, params: Parameters, model: VehicleModel, rng: random.Random,
+                        home_alt_m: float) -> AirspeedSimModule:
+    """The built-in world's airspeed sensor for ``model``; a model with
+    ``set_origin_altitude`` (the airplane) is first told the home altitude, so its
+    aerodynamics and the pitot see the same air."""
+    set_origin = getattr(model, "set_origin_altitude", None)
+    if set_origin is not None:
+        set_origin(home_alt_m)
+    return AirspeedSimModule(bus, params, model, rng, home_alt_m)
+
+
 class AirspeedSimModule:
     """Publishes ``differential_pressure`` at 20 Hz from ``model``'s air-relative velocity.
 

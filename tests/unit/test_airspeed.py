@@ -259,3 +259,15 @@ def test_lockstep_airframe_has_airspeed_only_as_fixed_wing(airframe, has_airspee
             assert out.airspeed_source == AIRSPEED_SOURCE_SENSOR_1 and out.timestamp_us >= 2_900_000
             assert abs(out.indicated_airspeed_m_s) < 1.0
             assert v.topic("vehicle_land_detected").landed
+
+
+def test_the_airplane_and_its_pitot_share_the_home_altitude():
+    from hil.runner import VehicleConfig
+    from hil.testing.lockstep import LockstepVehicle
+
+    with LockstepVehicle(VehicleConfig(airframe=10041, home=(47.0, 8.0, 2000.0))) as v:
+        model = v.vehicle.world.model
+        assert model.config.origin_alt_amsl_m == 2000.0
+        assert model.air_density == pytest.approx(1.0066, abs=2e-3)
+        v.advance(0.2)
+        assert v.topic("differential_pressure").temperature == pytest.approx(15.0 - 13.0, abs=1e-9)

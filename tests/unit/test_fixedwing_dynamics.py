@@ -249,3 +249,14 @@ def test_entry_builds_airframe_10041_physics_from_parameters():
     model.apply_params(params)
     assert model.config.mass_kg == pytest.approx(0.6)
     assert isa_density(0.0) == pytest.approx(1.2250, abs=2e-3)
+
+
+def test_thinner_air_at_a_higher_origin_gives_less_lift():
+    low, high = FixedWing(), FixedWing()
+    high.set_origin_altitude(2000.0)
+    for m in (low, high):
+        m.set_state((0.0, 0.0, -50.0), (12.0, 0.0, 0.0))
+    ratio = high.loads_frd()[2] / low.loads_frd()[2]
+    assert ratio == pytest.approx(isa_density(2050.0) / isa_density(538.0), rel=1e-9)
+    with pytest.raises(ValueError):
+        high.set_origin_altitude(math.nan)
