@@ -59,7 +59,7 @@ from fcu.params import Parameters
 from hil.dynamics.base import VEHICLE_TYPES, VehicleModel
 from hil.dynamics.module import DynamicsModule
 from hil.failure_injection import sensor_failure_handlers
-from hil.sensors.airspeed import AirspeedSimModule
+from hil.sensors.airspeed import airspeed_sensor_for
 from hil.sensors.baro import BaroSimModule
 from hil.sensors.battery import BatterySimulatorModule
 from hil.sensors.gps import GpsSimModule
@@ -235,11 +235,11 @@ SENSOR_MODULES: list[SensorFactory] = [
     lambda c, m: MagSimModule(c.bus, c.params, m, c.rng, c.home[0], c.home[1]),
     lambda c, m: BaroSimModule(c.bus, c.params, m, c.rng, c.home[2]),
     lambda c, m: GpsSimModule(c.bus, c.params, m, c.rng, *c.home),
-    lambda c, m: AirspeedSimModule(c.bus, c.params, m, c.rng, c.home[2]),
+    lambda c, m: airspeed_sensor_for(c.bus, c.params, m, c.rng, c.home[2]),
 ]
 """The built-in world's sense modules, in tick order (ground truth, the battery, then the
 sensor models: IMU, magnetometer, barometer, GNSS, airspeed — the last publishes only for a
-fixed-wing model, as PX4 SIH)."""
+fixed-wing model, as PX4 SIH, and gives an airplane model the home altitude for its air)."""
 
 
 class SimulatedWorld:
