@@ -6,7 +6,7 @@ CA_ROTOR_COUNT 1, CA_SV_CS_COUNT 3):
 ========== =============================== ===================================================
 slot        PX4 configuration               meaning of a positive command
 ========== =============================== ===================================================
-motors[0]   CA_ROTOR0 (pusher/puller, +x)   throttle in [0, 1]: thrust SIH_T_MAX·u along body +x
+motors[0]   CA_ROTOR0 (propeller, +x)       throttle in [0, 1]: thrust SIH_T_MAX·u along body +x
 servos[0]   CA_SV_CS0_TYPE 1 (Left Aileron) left aileron trailing edge up, right aileron down
             CA_SV_CS0_TRQ_R −0.5            (SIH links both): rolls LEFT (negative roll)
 servos[1]   CA_SV_CS1_TYPE 3 (Elevator)     trailing edge up: pitches nose UP
@@ -759,7 +759,7 @@ def _declared(values: dict[str, float | int]) -> dict[str, float | int]:
 SIHSIM_AIRPLANE = VehicleEntry(
     name="sihsim_airplane",
     vehicle_type="fixedwing",
-    description="PX4 SIH's airplane (airframe 10041): AeroSeg wing, tail and fin, pusher propeller, wheels",
+    description="PX4 SIH's airplane (airframe 10041): AeroSeg wing, tail and fin, propeller, wheels",
     factory=fixedwing_from_params,
     params=PARAMS,
     param_defaults=_declared(AIRFRAME_10041_DEFAULTS),
