@@ -4,7 +4,9 @@ forward axis and no propeller torque, then ``ActuatorEffectivenessControlSurface
 
 Actuator order: the CA_ROTOR_COUNT motors, then the CA_SV_CS_COUNT surfaces (servos 0..n−1).
 A motor's column is ``[CT·(p × x̂) ; CT·x̂]`` with x̂ = body +x (CA_ROTORn_AX/AY/AZ and KM are
-ignored, as PX4); a surface's column is ``[TRQ_R, TRQ_P, TRQ_Y ; 0, 0, 0]``, zero for flaps,
+ignored, as PX4; the position counts: PX4's CA_ROTORn_PX/PY default to 0, this emulator's to
+the quad's arms, so a fixed-wing airframe without them gets a throttle-dependent rudder); a
+surface's column is ``[TRQ_R, TRQ_P, TRQ_Y ; 0, 0, 0]``, zero for flaps,
 airbrakes and spoilers. PX4 allocates a fixed-wing with the pseudo-inverse and output clipping
 and normalises only the thrust axes (not roll/pitch/yaw), and adds each surface's
 CA_SV_CSn_TRIM to its output.
