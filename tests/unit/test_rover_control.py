@@ -583,3 +583,29 @@ def test_the_airframes_ca_airframe_picks_the_module(airframe, cls):
     params, _ = build_parameters(VehicleConfig(airframe=airframe))
     assert rover_module_for(params) is cls
     assert cls.name == f"rover_{cls.kind}"
+
+
+def test_ackermann_facing_away_still_drives_the_turn_at_its_minimum_speed():
+    """The heading-error speed reduction stops at the speed where full steering gives
+    RO_YAW_RATE_LIM (PX4 AckermannPosControl), so a target behind the rover is reached."""
+    r = Rig(RoverAckermann)
+    r.offboard(position=True)
+    r.publish(t.rover_position_setpoint, RoverPositionSetpoint(r.now_us, (-20.0, 0.0)))
+    r.tick()
+    p = r.params
+    floor = p["RA_WHEEL_BASE"] * math.radians(p["RO_YAW_RATE_LIM"]) / math.tan(p["RA_MAX_STR_ANG"])
+    assert r.latest(t.rover_speed_setpoint).speed_body_x == pytest.approx(floor)
+    r = Rig(RoverDifferential)  # the differential rover turns on the spot instead
+    r.offboard(position=True)
+    r.publish(t.rover_position_setpoint, RoverPositionSetpoint(r.now_us, (-20.0, 0.0)))
+    r.tick()
+    assert r.latest(t.rover_speed_setpoint).speed_body_x == 0.0
+
+
+def test_at_the_target_the_standing_rover_holds_where_it_stopped():
+    r = Rig(RoverDifferential)
+    r.offboard(position=True)
+    r.publish(t.rover_position_setpoint, RoverPositionSetpoint(r.now_us, (0.3, 0.0)))
+    r.tick()
+    assert r.latest(t.rover_speed_setpoint).speed_body_x == 0.0  # within NAV_ACC_RAD 0.5
+    assert r.module.pos_control.target == (0.0, 0.0)

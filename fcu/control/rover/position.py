@@ -7,14 +7,17 @@ position), the arrival speed ``arrival_speed`` (NaN = 0), the cruise speed ``cru
 (NaN = RO_SPEED_LIM). While farther than NAV_ACC_RAD from the target (the target moved back by
 NAV_ACC_RAD when arriving with speed), the speed is limited so that the vehicle can still brake
 to the arrival speed with RO_DECEL_LIM and RO_JERK_LIM, and the bearing comes from pure pursuit
-(PP_LOOKAHD_GAIN/MIN/MAX). At the target: speed 0 and the current heading held.
+(PP_LOOKAHD_GAIN/MIN/MAX). At the target: speed 0 and the current heading held; once the
+vehicle stands still there, the target becomes that position.
 
 Per type:
 
 * differential: heading = bearing (reversed when driving backwards); a heading error above
   RD_TRANS_DRV_TRN switches to turning on the spot (speed 0) until it falls below
   RD_TRANS_TRN_DRV; otherwise the speed is capped at RO_MAX_THR_SPEED·(1 − RO_SPEED_RED·|error|/π).
-* ackermann: the same without turning on the spot.
+* ackermann: no turning on the spot; the speed reduction (on the bearing error) stops at
+  RA_WHEEL_BASE·RO_YAW_RATE_LIM / tan(RA_MAX_STR_ANG), the speed that full steering needs for
+  the yaw-rate limit.
 * mecanum: holonomic: the speed vector along the bearing in body axes (x and y), the heading
   independent: the setpoint's ``yaw``, or the heading when the setpoint arrived.
 """
@@ -56,9 +59,19 @@ class PosControl:
         self.arrival_speed = 0.0
         self.yaw_setpoint = _NAN
         self.driving_state = DRIVING
+        self.stopped = False
 
     def refresh(self) -> None:
         pass
+
+    def _ackermann_min_speed(self) -> float:
+        """m/s below which the speed reduction does not go: the speed at which full steering
+        gives RO_YAW_RATE_LIM (so a rover facing away from its target still drives the turn)."""
+        p = self._params
+        tan_max = math.tan(p["RA_MAX_STR_ANG"])
+        if tan_max < FLT_EPSILON:
+            return 0.0
+        return p["RA_WHEEL_BASE"] * math.radians(p["RO_YAW_RATE_LIM"]) / tan_max
 
     def sanity(self) -> list[str]:
         return ["RO_SPEED_LIM"] if self._params["RO_SPEED_LIM"] < FLT_EPSILON else []
@@ -66,6 +79,7 @@ class PosControl:
     def reset(self) -> None:
         self.target = (_NAN, _NAN)
         self.driving_state = DRIVING
+        self.stopped = False
 
     def update(self, now_us: int, state: RoverState) -> None:
         p = self._params
@@ -78,6 +92,7 @@ class PosControl:
             self.cruising_speed = cs if cs == cs else p["RO_SPEED_LIM"]
             self.target = sp.position_ned
             self.yaw_setpoint = sp.yaw if sp.yaw == sp.yaw else state.yaw
+            self.stopped = False
         tn, te = self.target
         pn, pe = state.pos_ned
         if not (tn == tn and te == te and pn == pn and pe == pe):
@@ -90,6 +105,10 @@ class PosControl:
         if distance <= acc_rad and arrival <= FLT_EPSILON:
             self._speed_pub.publish(RoverSpeedSetpoint(now_us, 0.0, 0.0 if self.kind == "mecanum" else _NAN))
             self._att_pub.publish(RoverAttitudeSetpoint(now_us, state.yaw))
+            standing = math.hypot(*state.vel_body) <= p["RO_SPEED_TH"]
+            if self.kind != "mecanum" and not self.stopped and standing:
+                self.stopped = True
+                self.target = state.pos_ned
             return
         cruise = self.cruising_speed
         speed = abs(cruise) if self.kind == "mecanum" else cruise
@@ -106,18 +125,23 @@ class PosControl:
             self._att_pub.publish(RoverAttitudeSetpoint(now_us, self.yaw_setpoint))
             return
         yaw = bearing if speed > -FLT_EPSILON else wrap_pi(bearing + math.pi)
-        heading_error = wrap_pi(yaw - state.yaw)
         if self.kind == "differential":
+            heading_error = wrap_pi(yaw - state.yaw)
             if self.driving_state == DRIVING and abs(heading_error) > p["RD_TRANS_DRV_TRN"]:
                 self.driving_state = SPOT_TURNING
             elif self.driving_state == SPOT_TURNING and abs(heading_error) < p["RD_TRANS_TRN_DRV"]:
                 self.driving_state = DRIVING
+            min_speed = 0.0
+        else:
+            heading_error = wrap_pi(bearing - state.yaw)
+            min_speed = self._ackermann_min_speed()
         if self.driving_state == SPOT_TURNING:
             speed = 0.0
         elif p["RO_SPEED_RED"] > FLT_EPSILON:
             reduction = constrain(p["RO_SPEED_RED"] * abs(heading_error) / math.pi, 0.0, 1.0)
             max_thr = p["RO_MAX_THR_SPEED"]
-            cap = constrain(max_thr * (1.0 - reduction), 0.0, max_thr)
+            cap = constrain(max_thr * (1.0 - reduction), min_speed, max_thr)
             speed = constrain(speed, -cap, cap)
+        yaw = bearing if speed > -FLT_EPSILON else wrap_pi(bearing + math.pi)
         self._speed_pub.publish(RoverSpeedSetpoint(now_us, speed, _NAN))
         self._att_pub.publish(RoverAttitudeSetpoint(now_us, yaw))
