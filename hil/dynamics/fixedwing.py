@@ -740,7 +740,7 @@ def fixedwing_from_params(params: Parameters) -> FixedWing:
 
 
 AIRFRAME_10041_DEFAULTS: dict[str, float | int] = {
-    "MAV_TYPE": 1, "CA_AIRFRAME": 1, "CA_ROTOR_COUNT": 1,
+    "MAV_TYPE": 1, "CA_AIRFRAME": 1, "CA_ROTOR_COUNT": 1, "CA_ROTOR0_PX": 0.0, "CA_ROTOR0_PY": 0.0,
     "CA_SV_CS_COUNT": 3, "CA_SV_CS0_TYPE": 1, "CA_SV_CS0_TRQ_R": -0.5,
     "CA_SV_CS1_TYPE": 3, "CA_SV_CS1_TRQ_P": 1.0, "CA_SV_CS2_TYPE": 4, "CA_SV_CS2_TRQ_Y": 1.0,
     "PWM_MAIN_FUNC3": 201, "PWM_MAIN_FUNC4": 202, "PWM_MAIN_FUNC5": 203, "PWM_MAIN_FUNC6": 101,
@@ -748,7 +748,10 @@ AIRFRAME_10041_DEFAULTS: dict[str, float | int] = {
     "SIH_IXZ": 0.00046, "SIH_KDV": 0.2, "RWTO_TKOFF": 1,
 }
 """What PX4's airframe 10041 (with rc.fw_defaults' MAV_TYPE 1) sets for the autopilot and SIH:
-the control-surface layout of the module docstring, the output functions, the physics."""
+the control-surface layout of the module docstring, the output functions, the physics. The
+propeller sits on the centre line (CA_ROTOR0_PX/PY 0: PX4's defaults, which 10041 relies on;
+this emulator's CA_ROTOR defaults are the x500's arms, whose offset would mix rudder with
+throttle)."""
 
 
 def _declared(values: dict[str, float | int]) -> dict[str, float | int]:
