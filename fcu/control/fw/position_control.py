@@ -117,6 +117,11 @@ class FwPosCtrlMode(IntEnum):
     OTHER = 8
 
 
+_AUTO_PATH_MODES = (FwPosCtrlMode.AUTO, FwPosCtrlMode.AUTO_TAKEOFF, FwPosCtrlMode.AUTO_LANDING_STRAIGHT,
+                    FwPosCtrlMode.AUTO_LANDING_CIRCULAR)
+"""Modes that publish ``vehicle_local_position_setpoint`` (PX4: the auto path modes only)."""
+
+
 def euler_to_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
     """Body FRD → NED quaternion (w, x, y, z) of ZYX Euler angles (rad)."""
     cr, sr = math.cos(roll * 0.5), math.sin(roll * 0.5)
@@ -471,7 +476,8 @@ class FixedwingPositionControl:
             self._roll_slew = self.roll_sp
             q = euler_to_quat(self.roll_sp, self.pitch_sp, self.yaw_sp)
             self._att_sp_pub.publish(VehicleAttitudeSetpoint(now_us, q, (self.throttle_sp, 0.0, 0.0), 0.0))
-            self._publish_local_sp(now_us)
+            if m in _AUTO_PATH_MODES:
+                self._publish_local_sp(now_us)
 
     # --- mode selection ------------------------------------------------------------------------
 
