@@ -42,6 +42,8 @@ Modes (PX4's navigator mode classes):
   Texts "RTL: start return at N m (M m above destination)", "RTL: land at destination".
 * AUTO_LAND (``land.cpp``): fixed wing: LAND at the current position, touchdown at the home
   altitude, no previous (a circular approach of NAV_LOITER_RAD); rover: IDLE.
+* Disarmed, every auto mode publishes IDLE; a mode starts on arming (a mission that was flown to
+  its end on the ground then restarts at item 0).
 * Any other nav state: the triplet is published once as invalid (PX4 ``reset_triplets``).
 
 Without a land detector (no ``vehicle_land_detected`` yet) the vehicle counts as landed while
@@ -485,12 +487,15 @@ class Navigator:
                 self.cruise_override = self.throttle_override = NAN
             self._key = key
             self._rover_goal = False
-            if active:
+            if active and status.armed:
                 self._activate(nav_state, ctx)
+            elif active:
+                self._finished = False
+                self._set(None, idle(ctx), None)
         if not active:
             if not self._invalid_sent:
                 self._set(None, PositionSetpoint(), None)
-        else:
+        elif status.armed:
             self._update_mode(nav_state, ctx)
         self._publish(now_us)
         self._publish_result(now_us)

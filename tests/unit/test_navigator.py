@@ -394,6 +394,11 @@ def test_mission_landing_pattern_flies_the_approach_and_finishes_landed():
     r.landed = True
     r.step()
     assert r.result.complete and r.cur.type == SETPOINT_TYPE_IDLE and "Mission finished, landed" in r.texts
+    r.mode(NavState.AUTO_MISSION, armed=False)  # auto-disarm: nothing to fly, the mission stays complete
+    r.step(5)
+    assert r.cur.type == SETPOINT_TYPE_IDLE and r.result.complete
+    r.mode(NavState.AUTO_MISSION, armed=True)  # armed again on the ground: from item 0
+    assert r.result.seq_current == 0 and not r.result.complete and r.cur.type == SETPOINT_TYPE_TAKEOFF
 
 
 def test_altitude_acceptance_before_a_landing_is_nav_fw_altl_rad():
