@@ -184,6 +184,7 @@ class FixedwingPositionControl:
         self._triplet = PositionSetpointTriplet(0, current=PositionSetpoint(type=SETPOINT_TYPE_POSITION))
         self._proj: MapProjection | None = None
         self._proj_ref = (NAN, NAN)
+        self._local_cache: dict[tuple[float, float], tuple[float, float]] = {}
         self._last_lp_us = 0
         self.mode = FwPosCtrlMode.OTHER
         self.position_sp_type = SETPOINT_TYPE_IDLE
@@ -414,6 +415,7 @@ class FixedwingPositionControl:
         if self._proj is None or ref != self._proj_ref:
             self._proj = MapProjection(ref[0], ref[1])
             self._proj_ref = ref
+            self._local_cache.clear()
         self._poll(now_us)
         mode = self._control_mode
         if mode.flag_control_offboard_enabled:
@@ -532,8 +534,14 @@ class FixedwingPositionControl:
         self._bus.publish(mavlink_log, MavlinkLog(now_us, text, severity))
 
     def _local(self, sp: PositionSetpoint) -> tuple[float, float]:
-        assert self._proj is not None
-        return self._proj.project(sp.lat, sp.lon)
+        key = (sp.lat, sp.lon)
+        xy = self._local_cache.get(key)
+        if xy is None:
+            assert self._proj is not None
+            if len(self._local_cache) > 8:
+                self._local_cache.clear()
+            xy = self._local_cache[key] = self._proj.project(sp.lat, sp.lon)
+        return xy
 
     def _adapt_airspeed(self, dt: float, airspeed_sp: float, min_airspeed: float,
                         in_takeoff: bool = False) -> float:
