@@ -311,3 +311,20 @@ def test_manual_altitude_sticks_to_height_rate_and_roll():
     assert r.m._manual_height_rate(1.0) == pytest.approx(-2.0)  # full forward: FW_T_SINK_R_SP
     assert r.m._manual_height_rate(-1.0) == pytest.approx(3.0)  # full back: FW_T_CLMB_R_SP
     assert r.m._manual_height_rate(0.05) == 0.0
+
+
+def test_do_change_speed_sets_the_airspeed_with_the_slew_rate():
+    from fcu.msg.commands import VehicleCommand
+    from fcu.msg.topics import vehicle_command
+    r = Rig()
+    r.triplet(sp(SETPOINT_TYPE_LOITER, 0.0, 0.0, 50.0))
+    r.step(10)
+    assert r.m.airspeed_sp == pytest.approx(15.0)
+    r.bus.publish(vehicle_command, VehicleCommand(r.t, 178, 0.0, 18.0))
+    r.step(100)  # 2 s at ASPD_SP_SLEW_RATE 1 m/s²
+    assert r.m.airspeed_sp == pytest.approx(17.0, abs=0.05)
+    r.step(100)
+    assert r.m.airspeed_sp == pytest.approx(18.0)
+    r.bus.publish(vehicle_command, VehicleCommand(r.t, 178, 1.0, 5.0))  # ground speed: not ours
+    r.step(10)
+    assert r.m.airspeed_sp == pytest.approx(18.0)

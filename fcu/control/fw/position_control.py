@@ -26,6 +26,10 @@ Control modes (PX4 ``FW_POSCTRL_MODE_*``), chosen each step from ``vehicle_contr
   FW_T_SINK_R_SP, 6 % dead band), throttle → airspeed (FW_POS_STK_CONF), roll → roll (FW_R_LIM);
   Position holds the course along a line when roll and yaw sticks are centred.
 
+MAV_CMD_DO_CHANGE_SPEED (airspeed) sets the cruising speed of the current auto setpoint or the
+held airspeed of Altitude/Position (the navigator acknowledges it). Airspeed setpoints move at
+1 m/s² (PX4's ASPD_SP_SLEW_RATE) within [FW_AIRSPD_MIN (stall-scaled by the bank), FW_AIRSPD_MAX].
+
 Offboard (firmware): a position setpoint becomes a POSITION setpoint flown towards and past,
 circling back (the "flower" pattern); a finite velocity adds a path tangent (and, with an
 acceleration, a curvature); neither → the setpoint is invalid and nothing is published. In
@@ -48,7 +52,7 @@ from fcu.control.fw.takeoff import STATE_FLYING, STATE_WAITING_FOR_LAUNCH, Launc
 from fcu.control.fw.tecs import TECS
 from fcu.geo import MapProjection
 from fcu.msg._types import NAN
-from fcu.msg.commands import MavlinkLog, Severity
+from fcu.msg.commands import MavlinkLog, Severity, VehicleCommand
 from fcu.msg.estimate import VehicleLocalPosition
 from fcu.msg.manual import ManualControlSetpoint
 from fcu.msg.offboard import TrajectorySetpoint, VehicleAttitudeSetpoint, VehicleLocalPositionSetpoint
@@ -73,6 +77,7 @@ from fcu.msg.topics import (
     vehicle_angular_velocity,
     vehicle_attitude,
     vehicle_attitude_setpoint,
+    vehicle_command,
     vehicle_control_mode,
     vehicle_land_detected,
     vehicle_local_position,
@@ -98,6 +103,7 @@ HDG_HOLD_YAWRATE_THRESH = 0.15
 POST_TOUCHDOWN_CLAMP_TIME = 0.5
 MIN_PITCH_DURING_MANUAL_TAKEOFF = 0.0
 AIRSPEED_TIMEOUT_US = 1_000_000
+CMD_DO_CHANGE_SPEED = 178
 
 _FOREIGN_DEFAULTS = {"NAV_LOITER_RAD": 80.0, "NAV_FW_ALT_RAD": 10.0, "FW_PSP_OFF": 0.0}
 """Parameters other modules declare (navigator, fw_att_control), with PX4's defaults if absent."""
@@ -174,7 +180,7 @@ class FixedwingPositionControl:
         self._subs = {t.name: bus.subscribe(t) for t in (
             vehicle_local_position, vehicle_attitude, vehicle_angular_velocity, airspeed_validated,
             vehicle_control_mode, vehicle_land_detected, vehicle_status, position_setpoint_triplet,
-            trajectory_setpoint, manual_control_setpoint, doc_strict_fw_setpoint)}
+            trajectory_setpoint, manual_control_setpoint, doc_strict_fw_setpoint, vehicle_command)}
         self._att_sp_pub = bus.advertise(vehicle_attitude_setpoint)
         self._lpos_sp_pub = bus.advertise(vehicle_local_position_setpoint)
         self._control_mode = VehicleControlMode(0)
@@ -233,6 +239,7 @@ class FixedwingPositionControl:
         self._special_kind = FW_KIND_NONE
         self._special_gliding = False
         self._reported_special = FW_KIND_NONE
+        self._commanded_manual_airspeed = NAN
 
     # --- parameters ----------------------------------------------------------------------------
 
@@ -340,6 +347,23 @@ class FixedwingPositionControl:
         st = s["vehicle_status"].update()
         if st is not None:
             self._status = st
+        cmd_sub = s["vehicle_command"]
+        cmd = cmd_sub.update()
+        while cmd is not None:
+            self._on_command(cmd)
+            cmd = cmd_sub.update()
+
+    def _on_command(self, cmd: VehicleCommand) -> None:
+        """MAV_CMD_DO_CHANGE_SPEED with an airspeed (param1 0, param2 > 0, equivalent airspeed):
+        the current setpoint's cruising speed in auto, the held airspeed in Altitude/Position."""
+        if cmd.command != CMD_DO_CHANGE_SPEED or not _isfinite(cmd.param1) or int(cmd.param1 + 0.5) != 0:
+            return
+        if not (_isfinite(cmd.param2) and cmd.param2 > 1e-6):
+            return
+        if self.mode == FwPosCtrlMode.AUTO:
+            self._triplet.current.cruising_speed = cmd.param2
+        elif self.mode in (FwPosCtrlMode.MANUAL_ALTITUDE, FwPosCtrlMode.MANUAL_POSITION):
+            self._commanded_manual_airspeed = cmd.param2
 
     def _manual_sticks(self, now_us: int) -> tuple[float, float]:
         """(for height rate, for airspeed) as PX4 maps them (FW_POS_STK_CONF bit 0 swaps)."""
@@ -997,9 +1021,11 @@ class FixedwingPositionControl:
 
     def _manual_airspeed(self, stick: float) -> float:
         trim = self._trim_airspeed()
+        lo, hi = self._min_airspeed(self._load_factor()), self._p["FW_AIRSPD_MAX"]
         if int(self._p["FW_POS_STK_CONF"]) & 2:
-            lo, hi = self._min_airspeed(self._load_factor()), self._p["FW_AIRSPD_MAX"]
             return trim + stick * (trim - lo) if stick < 0.0 else trim + stick * (hi - trim)
+        if _isfinite(self._commanded_manual_airspeed):
+            return _clamp(self._commanded_manual_airspeed, lo, hi)
         return trim
 
     def _control_manual(self, now_us: int, dt: float, pos: tuple[float, float], vel: tuple[float, float],
