@@ -32,7 +32,8 @@ held airspeed of Altitude/Position (the navigator acknowledges it). Airspeed set
 
 Offboard (firmware): a position setpoint becomes a POSITION setpoint flown towards and past,
 circling back (the "flower" pattern); a finite velocity adds a path tangent (and, with an
-acceleration, a curvature); neither → the setpoint is invalid and nothing is published. In
+acceleration, a curvature); neither → the setpoint is invalid and nothing is published, without
+a text (v1.13's "Invalid offboard setpoint" went with PX4 PR 20669). In
 doc-strict mode (EMU_DOC_STRICT) the documented type_mask setpoints (topic
 ``doc_strict_fw_setpoint``) are executed: glide, takeoff, land, loiter, idle.
 
