@@ -328,3 +328,19 @@ def test_do_change_speed_sets_the_airspeed_with_the_slew_rate():
     r.bus.publish(vehicle_command, VehicleCommand(r.t, 178, 1.0, 5.0))  # ground speed: not ours
     r.step(10)
     assert r.m.airspeed_sp == pytest.approx(18.0)
+
+
+def test_manual_position_holds_the_course_line_with_sticks_centred():
+    from fcu.msg.manual import ManualControlSetpoint
+    from fcu.msg.topics import manual_control_setpoint
+    r = Rig()
+    r.mode(manual=True, position=True, velocity=True)
+    r.bus.publish(manual_control_setpoint, ManualControlSetpoint(r.t, valid=True, throttle=0.0))
+    r.step(5)  # locks the heading (north) at the current position
+    assert r.m.mode == FwPosCtrlMode.MANUAL_POSITION
+    r.pos[1] = 40.0  # pushed 40 m east of the held line
+    r.step(40)
+    assert r.att()[0] < math.radians(-5.0)  # banks left, back to the line
+    r.bus.publish(manual_control_setpoint, ManualControlSetpoint(r.t, valid=True, roll=-0.4, throttle=0.0))
+    r.step(40)
+    assert r.att()[0] == pytest.approx(-0.4 * math.radians(50.0), abs=math.radians(1.0))  # roll stick
