@@ -539,14 +539,44 @@ def test_auto_modes_drive_to_the_triplets_current_setpoint(nav):
     assert r.latest(t.rover_throttle_setpoint).throttle_body_x > 0.3
 
 
-def test_auto_without_a_valid_or_with_an_idle_setpoint_stops():
+def test_auto_stops_without_a_triplet_and_at_an_idle_or_invalid_setpoint():
     r = Rig(RoverMecanum)
     r.set_mode(NavState.AUTO_LOITER)
     r.tick(5)
-    assert r.motors(4) == (0.0,) * 4
-    triplet(r, 15.0, 0.0, kind=SETPOINT_TYPE_IDLE)
+    assert r.motors(4) == (0.0,) * 4  # nothing from the navigator yet
+    r.set_state(x=3.0, y=4.0)
+    triplet(r, 3.2, 4.0, kind=SETPOINT_TYPE_IDLE)  # the navigator's Hold: IDLE where it stopped
     r.tick(5)
-    assert r.motors(4) == (0.0,) * 4 and math.isnan(r.module.pos_control.target[0])
+    assert r.module.pos_control.arrival_speed == 0.0
+    assert r.latest(t.rover_speed_setpoint).speed_body_x == 0.0  # within NAV_ACC_RAD: stay
+    triplet(r, 15.0, 0.0, valid=False)
+    r.tick()
+    assert r.module.pos_control.target == (3.0, 4.0)  # an invalid current setpoint: here
+
+
+def test_auto_arrival_speed_and_ackermann_corner_cutting():
+    r = Rig(RoverDifferential)
+    r.set_mode(NavState.AUTO_MISSION)
+    proj = MapProjection(*HOME)
+
+    def send(points, kind=SETPOINT_TYPE_POSITION):
+        sps = [PositionSetpoint(valid=True, type=kind, lat=lat, lon=lon, alt=488.0)
+               for lat, lon in (proj.reproject(n, e) for n, e in points)]
+        r.publish(t.position_setpoint_triplet, PositionSetpointTriplet(r.now_us, *sps))
+        r.tick()
+        return r.module.pos_control.arrival_speed
+
+    assert send([(0, 0), (20, 0), (40, 0)]) == pytest.approx(r.params["RO_SPEED_LIM"])  # straight on
+    assert send([(0, 0), (20, 0), (20, 20)]) == 0.0  # 90° > RD_TRANS_DRV_TRN 45°: stop to turn
+    assert send([(0, 0), (20, 0), (40, 0)], SETPOINT_TYPE_IDLE) == 0.0
+    r = Rig(RoverAckermann, RA_ACC_RAD_MAX=3.0)
+    r.set_mode(NavState.AUTO_MISSION)
+    arrival = send([(0, 0), (20, 0), (20, 20)])
+    p = r.params
+    floor = p["RA_WHEEL_BASE"] * math.radians(p["RO_YAW_RATE_LIM"]) / math.tan(p["RA_MAX_STR_ANG"])
+    assert arrival == pytest.approx(max(p["RO_MAX_THR_SPEED"] * 0.5, floor))  # 90° turn: half
+    radius = 2.0 * p["RA_WHEEL_BASE"] / math.sin(p["RA_MAX_STR_ANG"]) / math.tan(math.pi / 4)
+    assert r.module.pos_control.acceptance_radius == pytest.approx(min(radius, 3.0))
 
 
 def test_other_modes_stop():

@@ -12,9 +12,12 @@ Ackermann) or drives sideways (mecanum, whose ``yaw`` stick steers).
 * Position: throttle → speed (± RO_SPEED_LIM) with the yaw rate from the stick while it steers
   or the speed is 0; else the course at that moment is held by a position setpoint far ahead on
   that line (differential, Ackermann) or the heading is held (mecanum).
-* Auto (Mission, RTL, Hold): ``position_setpoint_triplet`` → rover_position_setpoint (current
-  waypoint, line from the previous one, the navigator's cruising speed, mecanum yaw); an invalid
-  or idle current setpoint stops the rover.
+* Auto (Mission, RTL, Hold): each new ``position_setpoint_triplet`` → rover_position_setpoint:
+  the current waypoint (invalid: the current position), the line from the previous one (invalid:
+  from here), the navigator's cruising speed (≤ RO_SPEED_LIM, default RO_SPEED_LIM), mecanum yaw,
+  and the arrival speed from the angle the path turns at the waypoint (0 before a stop, LAND or
+  IDLE; RO_SPEED_RED's reduction for the turn); Ackermann widens the acceptance radius to cut
+  corners (RA_ACC_RAD_MAX, RA_ACC_RAD_GAIN). No triplet yet: stop.
 * Offboard (deprecated TrajectorySetpoint path; each new ``trajectory_setpoint``, by the first
   ``offboard_control_mode`` flag): position → RoverPositionSetpoint(x, y) (z ignored);
   velocity → speed |v_xy| + heading atan2(v_e, v_n) (differential, Ackermann), or the body-axis
@@ -31,11 +34,17 @@ from __future__ import annotations
 import math
 
 from fcu.bus import Bus
-from fcu.control.rover.control import FLT_EPSILON, deadzone, interpolate, superexpo, wrap_pi
+from fcu.control.rover.control import FLT_EPSILON, constrain, deadzone, interpolate, superexpo, wrap_pi
 from fcu.control.rover.state import RoverState
+from fcu.geo import MapProjection
 from fcu.msg.manual import ManualControlSetpoint
 from fcu.msg.offboard import OffboardControlMode, TrajectorySetpoint
-from fcu.msg.position_setpoint import SETPOINT_TYPE_IDLE, PositionSetpoint, PositionSetpointTriplet
+from fcu.msg.position_setpoint import (
+    SETPOINT_TYPE_IDLE,
+    SETPOINT_TYPE_LAND,
+    PositionSetpoint,
+    PositionSetpointTriplet,
+)
 from fcu.msg.rover import (
     RoverAttitudeSetpoint,
     RoverPositionSetpoint,
@@ -56,6 +65,52 @@ from fcu.params import Parameters
 
 _NAN = math.nan
 _DEG = math.pi / 180.0
+_STOP_TYPES = (SETPOINT_TYPE_LAND, SETPOINT_TYPE_IDLE)
+
+
+def _local(proj: MapProjection, sp: PositionSetpoint, fallback: tuple[float, float]) -> tuple[float, float]:
+    """A triplet setpoint in the local frame (m), ``fallback`` if invalid or without lat/lon."""
+    if sp.valid and math.isfinite(sp.lat) and math.isfinite(sp.lon):
+        return proj.project(sp.lat, sp.lon)
+    return fallback
+
+
+def transition_angle(prev: tuple[float, float], cur: tuple[float, float], nxt: tuple[float, float]) -> float:
+    """Angle (rad) at ``cur`` between the legs to ``prev`` and to ``nxt``: π = straight on,
+    0 = turning back; NaN when a point is missing or two coincide."""
+    ax, ay = prev[0] - cur[0], prev[1] - cur[1]
+    bx, by = nxt[0] - cur[0], nxt[1] - cur[1]
+    na, nb = math.hypot(ax, ay), math.hypot(bx, by)
+    if not (na > FLT_EPSILON and nb > FLT_EPSILON):
+        return _NAN
+    return math.acos(constrain((ax * bx + ay * by) / (na * nb), -1.0, 1.0))
+
+
+def _turn_reduction(p: Parameters, angle: float) -> float:
+    """RO_SPEED_RED's speed reduction (0..1) for a path that turns by π − ``angle``."""
+    return constrain(p["RO_SPEED_RED"] * (math.pi - angle) / math.pi, 0.0, 1.0)
+
+
+def ackermann_min_speed(p: Parameters) -> float:
+    """m/s at which full steering (RA_MAX_STR_ANG, RA_WHEEL_BASE) turns at RO_YAW_RATE_LIM."""
+    tan_max = math.tan(p["RA_MAX_STR_ANG"])
+    if tan_max < FLT_EPSILON:
+        return 0.0
+    return p["RA_WHEEL_BASE"] * math.radians(p["RO_YAW_RATE_LIM"]) / tan_max
+
+
+def ackermann_acceptance_radius(angle: float, default: float, gain: float, maximum: float, wheel_base: float,
+                                max_steer: float) -> float:
+    """Corner-cutting acceptance radius (m): the distance from the corner at which a turn of
+    the minimum radius L/sin(RA_MAX_STR_ANG) is tangent to both legs, × RA_ACC_RAD_GAIN, kept
+    in [NAV_ACC_RAD, RA_ACC_RAD_MAX]."""
+    if angle != angle or max_steer < FLT_EPSILON:
+        return default
+    half = angle / 2.0
+    if math.tan(half) < FLT_EPSILON:
+        return maximum
+    radius = gain * (wheel_base / math.sin(max_steer)) / math.tan(half)
+    return constrain(radius, default, maximum)
 
 
 class DriveModes:
@@ -74,11 +129,16 @@ class DriveModes:
         self.held_yaw = _NAN
         self.course: float = _NAN
         self.course_start: tuple[float, float] = (_NAN, _NAN)
+        self.acceptance_radius = _NAN
+        """m, the Ackermann auto mode's corner-cutting acceptance radius (NaN = NAV_ACC_RAD)."""
+        self._auto_pending = True
 
     def reset(self) -> None:
         self.held_yaw = _NAN
         self.course = _NAN
         self.course_start = (_NAN, _NAN)
+        self.acceptance_radius = _NAN
+        self._auto_pending = True
 
     # -- sticks ---------------------------------------------------------------------------------
 
@@ -157,20 +217,60 @@ class DriveModes:
 
     # -- auto and offboard ----------------------------------------------------------------------
 
-    def auto(self, now_us: int, triplet: PositionSetpointTriplet | None, state: RoverState) -> None:
-        cur = triplet.current if triplet is not None else None
-        proj = state.projection
-        if (cur is None or not cur.valid or cur.type == SETPOINT_TYPE_IDLE or proj is None
-                or not (math.isfinite(cur.lat) and math.isfinite(cur.lon))):
+    def auto(self, now_us: int, triplet: PositionSetpointTriplet | None, state: RoverState,
+             updated: bool) -> None:
+        """Position setpoint from the navigator's triplet, on each new triplet (and once after a
+        reset); no triplet yet: stop."""
+        if triplet is None or state.projection is None:
             self.stop(now_us)
             return
-        target = proj.project(cur.lat, cur.lon)
-        prev: PositionSetpoint = triplet.previous  # type: ignore[union-attr]
-        start = (proj.project(prev.lat, prev.lon) if prev.valid and math.isfinite(prev.lat)
-                 and math.isfinite(prev.lon) else state.pos_ned)
-        cruise = cur.cruising_speed if cur.cruising_speed > 0.0 else _NAN
-        yaw = cur.yaw if self.kind == "mecanum" else _NAN
-        self._pos.publish(RoverPositionSetpoint(now_us, target, start, cruise, _NAN, yaw))
+        if not (updated or self._auto_pending):
+            return
+        self._auto_pending = False
+        p = self._params
+        proj = state.projection
+        here = state.pos_ned
+        cur, prev, nxt = triplet.current, triplet.previous, triplet.next
+        target = _local(proj, cur, here)
+        start = _local(proj, prev, here)
+        following = _local(proj, nxt, (_NAN, _NAN))
+        angle = transition_angle(start, target, following)
+        lim = p["RO_SPEED_LIM"]
+        cruise = min(cur.cruising_speed, lim) if cur.cruising_speed > 0.0 else lim
+        self.acceptance_radius = _NAN
+        if self.kind == "ackermann":
+            arrival = self._ackermann_arrival(cruise, angle, cur.type)
+            if p["RA_ACC_RAD_MAX"] >= p["NAV_ACC_RAD"]:
+                self.acceptance_radius = ackermann_acceptance_radius(
+                    angle, p["NAV_ACC_RAD"], p["RA_ACC_RAD_GAIN"], p["RA_ACC_RAD_MAX"], p["RA_WHEEL_BASE"],
+                    p["RA_MAX_STR_ANG"])
+        else:
+            arrival = self._arrival(cruise, angle, cur.type)
+        yaw = cur.yaw if self.kind == "mecanum" and math.isfinite(cur.yaw) else _NAN
+        self._pos.publish(RoverPositionSetpoint(now_us, target, start, cruise, arrival, yaw))
+
+    def _arrival(self, cruise: float, angle: float, wp_type: int) -> float:
+        """Speed at the waypoint (differential, mecanum): 0 before a stop or (differential) a
+        turn sharper than RD_TRANS_DRV_TRN, else RO_SPEED_LIM reduced by RO_SPEED_RED for the
+        turn, else the cruise speed."""
+        p = self._params
+        sharp = self.kind == "differential" and angle < math.pi - p["RD_TRANS_DRV_TRN"]
+        if angle != angle or sharp or wp_type in _STOP_TYPES:
+            return 0.0
+        if p["RO_SPEED_RED"] > FLT_EPSILON:
+            return p["RO_SPEED_LIM"] * (1.0 - _turn_reduction(p, angle))
+        return cruise
+
+    def _ackermann_arrival(self, cruise: float, angle: float, wp_type: int) -> float:
+        """Ackermann: 0 before a stop, else RO_MAX_THR_SPEED reduced for the turn, kept between
+        the minimum turning speed and the cruise speed."""
+        p = self._params
+        if angle != angle or wp_type in _STOP_TYPES:
+            return 0.0
+        if p["RO_SPEED_RED"] > FLT_EPSILON:
+            reduced = p["RO_MAX_THR_SPEED"] * (1.0 - _turn_reduction(p, angle))
+            return constrain(reduced, ackermann_min_speed(p), cruise)
+        return cruise
 
     def offboard(self, now_us: int, ocm: OffboardControlMode | None, traj: TrajectorySetpoint,
                  state: RoverState) -> None:

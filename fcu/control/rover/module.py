@@ -141,7 +141,9 @@ class RoverModule:
                 modes.offboard(now_us, self._ocm.peek(), traj, self.state)
             return
         if nav in _AUTO:
-            modes.auto(now_us, self._triplet.peek(), self.state)
+            updated = self._triplet.update() is not None
+            modes.auto(now_us, self._triplet.peek(), self.state, updated)
+            self.pos_control.acceptance_radius = modes.acceptance_radius
             return
         manual = self._manual.peek()
         if manual is None or nav not in (NavState.MANUAL, NavState.ACRO, NavState.STAB, NavState.POSCTL):

@@ -35,6 +35,7 @@ from fcu.control.rover.control import (
     sign,
     wrap_pi,
 )
+from fcu.control.rover.modes import ackermann_min_speed
 from fcu.control.rover.state import RoverState
 from fcu.msg.rover import RoverAttitudeSetpoint, RoverSpeedSetpoint
 from fcu.msg.topics import rover_attitude_setpoint, rover_position_setpoint, rover_speed_setpoint
@@ -60,18 +61,12 @@ class PosControl:
         self.yaw_setpoint = _NAN
         self.driving_state = DRIVING
         self.stopped = False
+        self.acceptance_radius = _NAN
+        """m; NaN = NAV_ACC_RAD (the Ackermann auto mode sets its corner-cutting radius)."""
 
     def refresh(self) -> None:
         pass
 
-    def _ackermann_min_speed(self) -> float:
-        """m/s below which the speed reduction does not go: the speed at which full steering
-        gives RO_YAW_RATE_LIM (so a rover facing away from its target still drives the turn)."""
-        p = self._params
-        tan_max = math.tan(p["RA_MAX_STR_ANG"])
-        if tan_max < FLT_EPSILON:
-            return 0.0
-        return p["RA_WHEEL_BASE"] * math.radians(p["RO_YAW_RATE_LIM"]) / tan_max
 
     def sanity(self) -> list[str]:
         return ["RO_SPEED_LIM"] if self._params["RO_SPEED_LIM"] < FLT_EPSILON else []
@@ -97,7 +92,9 @@ class PosControl:
         pn, pe = state.pos_ned
         if not (tn == tn and te == te and pn == pn and pe == pe):
             return
-        acc_rad = p["NAV_ACC_RAD"]
+        acc_rad = self.acceptance_radius
+        if acc_rad != acc_rad:
+            acc_rad = p["NAV_ACC_RAD"]
         distance = math.hypot(tn - pn, te - pe)
         arrival = self.arrival_speed
         if arrival > FLT_EPSILON:
@@ -134,7 +131,7 @@ class PosControl:
             min_speed = 0.0
         else:
             heading_error = wrap_pi(bearing - state.yaw)
-            min_speed = self._ackermann_min_speed()
+            min_speed = ackermann_min_speed(p)
         if self.driving_state == SPOT_TURNING:
             speed = 0.0
         elif p["RO_SPEED_RED"] > FLT_EPSILON:
