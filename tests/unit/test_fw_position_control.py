@@ -27,6 +27,7 @@ from fcu.msg.position_setpoint import (
 from fcu.msg.status import VehicleControlMode, VehicleLandDetected, VehicleStatus
 from fcu.msg.topics import (
     airspeed_validated,
+    orbit_status,
     position_setpoint_triplet,
     trajectory_setpoint,
     vehicle_attitude,
@@ -123,6 +124,8 @@ def test_loiter_setpoint_circles_its_centre_in_the_given_direction():
     assert r.m.npfg.closest_point_on_path == pytest.approx((120.0, 0.0), abs=1e-6)
     steady = math.atan(15.0 ** 2 / 120.0 / 9.80665)
     assert r.att()[0] == pytest.approx(-steady, abs=math.radians(3.0))
+    orbit = r.bus.latest(orbit_status)
+    assert orbit.radius == -120.0 and orbit.z == pytest.approx(HOME[2] + 50.0) and orbit.yaw_behaviour == 3
 
 
 def test_position_setpoint_laterally_reached_but_far_below_becomes_a_loiter():

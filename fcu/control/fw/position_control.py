@@ -56,6 +56,7 @@ from fcu.msg._types import NAN
 from fcu.msg.commands import MavlinkLog, Severity, VehicleCommand
 from fcu.msg.estimate import VehicleLocalPosition
 from fcu.msg.manual import ManualControlSetpoint
+from fcu.msg.mission import OrbitStatus
 from fcu.msg.offboard import TrajectorySetpoint, VehicleAttitudeSetpoint, VehicleLocalPositionSetpoint
 from fcu.msg.position_setpoint import (
     SETPOINT_TYPE_IDLE,
@@ -73,6 +74,7 @@ from fcu.msg.topics import (
     airspeed_validated,
     manual_control_setpoint,
     mavlink_log,
+    orbit_status,
     position_setpoint_triplet,
     trajectory_setpoint,
     vehicle_angular_velocity,
@@ -105,6 +107,7 @@ POST_TOUCHDOWN_CLAMP_TIME = 0.5
 MIN_PITCH_DURING_MANUAL_TAKEOFF = 0.0
 AIRSPEED_TIMEOUT_US = 1_000_000
 CMD_DO_CHANGE_SPEED = 178
+ORBIT_YAW_BEHAVIOUR_HOLD_FRONT_TANGENT_TO_CIRCLE = 3
 
 _FOREIGN_DEFAULTS = {"NAV_LOITER_RAD": 80.0, "NAV_FW_ALT_RAD": 10.0, "FW_PSP_OFF": 0.0}
 """Parameters other modules declare (navigator, fw_att_control), with PX4's defaults if absent."""
@@ -160,7 +163,8 @@ class FixedwingPositionControl:
         rate_hz: scheduling rate; PX4 limits the module to 50 Hz.
 
     Outputs: ``vehicle_attitude_setpoint`` (``q_d`` from roll/pitch/yaw, ``thrust_body`` =
-    (throttle, 0, 0)), ``vehicle_local_position_setpoint``; ``mavlink_log`` texts (PX4's
+    (throttle, 0, 0)), ``vehicle_local_position_setpoint``, ``orbit_status`` while loitering
+    (and in a circular landing); ``mavlink_log`` texts (PX4's
     takeoff/landing events). State for tests: ``mode`` (FwPosCtrlMode), ``position_sp_type``,
     ``roll_sp``, ``pitch_sp``, ``yaw_sp``, ``throttle_sp``, ``altitude_sp``, ``airspeed_sp``,
     ``flaring``, ``launch_state``, ``runway`` (RunwayTakeoff), ``npfg``, ``tecs``.
@@ -184,6 +188,7 @@ class FixedwingPositionControl:
             trajectory_setpoint, manual_control_setpoint, doc_strict_fw_setpoint, vehicle_command)}
         self._att_sp_pub = bus.advertise(vehicle_attitude_setpoint)
         self._lpos_sp_pub = bus.advertise(vehicle_local_position_setpoint)
+        self._orbit_pub = bus.advertise(orbit_status)
         self._control_mode = VehicleControlMode(0)
         self._status = VehicleStatus(0)
         self._manual = ManualControlSetpoint(0)
@@ -641,6 +646,16 @@ class FixedwingPositionControl:
         self._lpos_sp_pub.publish(VehicleLocalPositionSetpoint(
             now_us, cp[0], cp[1], z, thrust=(self.throttle_sp, 0.0, 0.0)))
 
+    def _publish_orbit_status(self, now_us: int, sp: PositionSetpoint) -> None:
+        """PX4 ``publishOrbitStatus``: the loiter as ``orbit_status`` (radius negative
+        counter-clockwise; an unset radius is NAV_LOITER_RAD, unsigned, as PX4 sends it)."""
+        r = sp.loiter_radius if _isfinite(sp.loiter_radius) else 0.0
+        r = -r if sp.loiter_direction_counter_clockwise else r
+        if abs(r) < 1e-6:
+            r = self._p["NAV_LOITER_RAD"]
+        self._orbit_pub.publish(OrbitStatus(now_us, r, 0, sp.lat, sp.lon, sp.alt,
+                                            ORBIT_YAW_BEHAVIOUR_HOLD_FRONT_TANGENT_TO_CIRCLE))
+
     def _reset_takeoff_state(self) -> None:
         self.runway.reset()
         self.launch.reset()
@@ -697,6 +712,8 @@ class FixedwingPositionControl:
         self._report_special(now_us)
         t = self._handle_setpoint_type(cur, pos)
         self.position_sp_type = t
+        if t == SETPOINT_TYPE_LOITER or cur.type == SETPOINT_TYPE_LOITER:
+            self._publish_orbit_status(now_us, cur)
         if t == SETPOINT_TYPE_IDLE:
             self.roll_sp = 0.0
             self.pitch_sp = _radians(self._p["FW_PSP_OFF"])
@@ -1009,6 +1026,8 @@ class FixedwingPositionControl:
             self.yaw_sp = self._yaw
             self.throttle_sp = p["FW_THR_IDLE"] if self._landed else self._tecs_thrust_sp()
         self.roll_sp = self._constrain_roll_near_ground(self.roll_sp, terrain)
+        if not straight:
+            self._publish_orbit_status(now_us, cur)
 
     # --- manual --------------------------------------------------------------------------------
 
