@@ -23,7 +23,9 @@ Modes (PX4's navigator mode classes):
   alt m AMSL; NaN = keep) moves the centre: fixed wing LOITER there (previous = the vehicle's
   position), rover POSITION there, then IDLE within NAV_ACC_RAD. DO_ORBIT (fixed wing: param1
   radius m, negative = counter-clockwise, param5/6/7 centre) and DO_CHANGE_ALTITUDE (param1 m
-  AMSL) likewise. Only while armed (and a fixed wing in the air), as PX4.
+  AMSL) likewise (PX4's commander switches a fixed wing to Hold for DO_ORBIT: "for fixed wings
+  the behavior of orbit is the same as loiter"; the ORBIT nav state is served the same way). Only
+  while armed (and a fixed wing in the air), as PX4.
 * AUTO_MISSION: :class:`fcu.navigation.nav_mission.NavMission`; plans from the ``mission``
   topic with the feasibility checks of :mod:`fcu.navigation.mission_feasibility` (and, for a
   fixed wing, the landing checks of :mod:`fcu.navigation.fw_feasibility`); MISSION_START
@@ -42,8 +44,9 @@ Modes (PX4's navigator mode classes):
   Texts "RTL: start return at N m (M m above destination)", "RTL: land at destination".
 * AUTO_LAND (``land.cpp``): fixed wing: LAND at the current position, touchdown at the home
   altitude, no previous (a circular approach of NAV_LOITER_RAD); rover: IDLE.
-* Disarmed, every auto mode publishes IDLE; a mode starts on arming (a mission that was flown to
-  its end on the ground then restarts at item 0).
+* Disarmed, no mode runs (PX4: "do not execute any state machine while we are disarmed"): the
+  triplet is published invalid; a mode starts on arming (a mission that was flown to its end on
+  the ground then restarts at item 0).
 * Any other nav state: the triplet is published once as invalid (PX4 ``reset_triplets``).
 
 Without a land detector (no ``vehicle_land_detected`` yet) the vehicle counts as landed while
@@ -415,8 +418,7 @@ class Navigator:
         rep = self._reposition
         if rep is not None:
             cmd, t_us, p = rep
-            wanted = NavState.ORBIT if cmd == CMD_DO_ORBIT and ctx.fixed_wing else NavState.AUTO_LOITER
-            if nav_state == wanted:
+            if nav_state in (NavState.AUTO_LOITER, NavState.ORBIT):
                 self._reposition = None
                 self._apply_reposition(cmd, p, ctx)
             elif ctx.now_us - t_us > REPOSITION_TIMEOUT_US:
@@ -491,7 +493,7 @@ class Navigator:
                 self._activate(nav_state, ctx)
             elif active:
                 self._finished = False
-                self._set(None, idle(ctx), None)
+                self._set(None, PositionSetpoint(), None)
         if not active:
             if not self._invalid_sent:
                 self._set(None, PositionSetpoint(), None)

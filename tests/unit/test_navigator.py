@@ -257,10 +257,15 @@ def test_fixed_wing_orbit_command_sets_the_loiter():
     r.mode(NavState.AUTO_LOITER)
     lat, lon = PROJ.reproject(100, 100)
     r.command(34, -150, NAN, NAN, NAN, lat, lon, HOME[2] + 80)
-    r.mode(NavState.ORBIT)
+    r.step()  # PX4's commander keeps a fixed wing in Hold for DO_ORBIT
     assert r.cur.type == SETPOINT_TYPE_LOITER and ne(r.cur) == (100.0, 100.0)
     assert r.cur.loiter_radius == 150.0 and r.cur.loiter_direction_counter_clockwise
     assert r.cur.alt == pytest.approx(HOME[2] + 80)
+    lat, lon = PROJ.reproject(-100, 0)
+    r.command(34, 90, NAN, NAN, NAN, lat, lon, NAN)
+    r.mode(NavState.ORBIT)  # the ORBIT nav state is served as Hold too
+    assert ne(r.cur) == (-100.0, 0.0) and r.cur.loiter_radius == 90.0
+    assert not r.cur.loiter_direction_counter_clockwise and r.cur.alt == pytest.approx(HOME[2] + 80)
 
 
 def test_rover_hold_stops_and_goto_drives_then_stops():
@@ -394,9 +399,9 @@ def test_mission_landing_pattern_flies_the_approach_and_finishes_landed():
     r.landed = True
     r.step()
     assert r.result.complete and r.cur.type == SETPOINT_TYPE_IDLE and "Mission finished, landed" in r.texts
-    r.mode(NavState.AUTO_MISSION, armed=False)  # auto-disarm: nothing to fly, the mission stays complete
+    r.mode(NavState.AUTO_MISSION, armed=False)  # auto-disarm: nothing runs, the mission stays complete
     r.step(5)
-    assert r.cur.type == SETPOINT_TYPE_IDLE and r.result.complete
+    assert not r.cur.valid and r.result.complete
     r.mode(NavState.AUTO_MISSION, armed=True)  # armed again on the ground: from item 0
     assert r.result.seq_current == 0 and not r.result.complete and r.cur.type == SETPOINT_TYPE_TAKEOFF
 
