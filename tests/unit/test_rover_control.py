@@ -509,11 +509,33 @@ def test_position_mode_holds_the_course_with_a_line_ahead():
     r.tick()
     target = r.module.pos_control.target
     assert r.module.pos_control.start == (1.0, 2.0)
-    assert target[0] == pytest.approx(1.0) and target[1] > 2.0 + r.params["PP_LOOKAHD_MAX"]
+    assert target == (pytest.approx(1.0), pytest.approx(2.0 + r.params["PP_LOOKAHD_MAX"]))
     assert r.module.pos_control.cruising_speed == pytest.approx(0.5 * r.params["RO_SPEED_LIM"])
+    assert r.module.pos_control.arrival_speed == r.module.pos_control.cruising_speed  # no braking
+    r.set_state(x=1.3, y=7.0, yaw=math.pi / 2)
+    r.tick()
+    ahead = 7.0 + r.params["PP_LOOKAHD_MAX"]
+    assert r.module.pos_control.target == (pytest.approx(1.0), pytest.approx(ahead))
     sticks(r, throttle=0.5, roll=0.3)
     r.tick()
     assert math.isnan(r.module.pos_control.target[0])
+
+
+def test_mecanum_position_mode_holds_the_line_of_the_speed_vector_and_the_heading():
+    r = Rig(RoverMecanum)
+    r.set_mode(NavState.POSCTL)
+    r.set_state(yaw=math.pi / 2)  # facing east
+    sticks(r, throttle=0.0, roll=0.5)  # sideways right: south
+    r.tick()
+    pc = r.module.pos_control
+    assert pc.target == (pytest.approx(-r.params["PP_LOOKAHD_MAX"]), pytest.approx(0.0, abs=1e-9))
+    assert pc.yaw_setpoint == pytest.approx(math.pi / 2)
+    assert pc.cruising_speed == pytest.approx(0.5 * r.params["RO_SPEED_LIM"])
+    r.set_state(yaw=math.pi / 2 + 0.1)
+    sticks(r, throttle=0.5, roll=0.5)  # now south-east: 45° > RM_COURSE_CTL_TH, a new line
+    r.tick()
+    assert pc.yaw_setpoint == pytest.approx(math.pi / 2 + 0.1)
+    assert math.atan2(pc.target[1], pc.target[0]) == pytest.approx(math.pi / 2 + 0.1 + math.pi / 4)
 
 
 def triplet(r: Rig, north: float, east: float, valid: bool = True, kind: int = SETPOINT_TYPE_POSITION,

@@ -7,11 +7,14 @@ Ackermann) or drives sideways (mecanum, whose ``yaw`` stick steers).
 * Manual: throttle → rover_throttle_setpoint, steering stick → rover_steering_setpoint
   (RD_/RM_YAW_STK_GAIN × superexpo(RO_YAW_EXPO, RO_YAW_SUPEXPO); Ackermann: the stick itself).
 * Acro: throttle as Manual, steering stick → yaw rate (± RO_YAW_RATE_LIM, superexpo).
-* Stabilized: as Acro (with RO_YAW_STICK_DZ) while the stick steers or the throttle is 0; else
-  the heading at that moment is held (rover_attitude_setpoint).
-* Position: throttle → speed (± RO_SPEED_LIM) with the yaw rate from the stick while it steers
-  or the speed is 0; else the course at that moment is held by a position setpoint far ahead on
-  that line (differential, Ackermann) or the heading is held (mecanum).
+* Stabilized: as Acro (with RO_YAW_STICK_DZ) while the stick steers (differential, Ackermann:
+  or the throttle is 0); else the heading at that moment is held (rover_attitude_setpoint).
+* Position: throttle (mecanum: and roll, sideways) → body speed (± RO_SPEED_LIM) with the yaw
+  rate from the stick while it steers or the speed is 0; else an endless line is held: from the
+  position where the stick was centred, along the heading (differential, Ackermann; reversed
+  when backing up) or the NED direction of the speed vector (mecanum, a new line when it turns
+  by more than RM_COURSE_CTL_TH, heading held), as a position setpoint PP_LOOKAHD_MAX beyond the
+  vehicle's projection on it, arrival speed = the speed (no braking for it).
 * Auto (Mission, RTL, Hold): each new ``position_setpoint_triplet`` → rover_position_setpoint:
   the current waypoint (invalid: the current position), the line from the previous one (invalid:
   from here), the navigator's cruising speed (≤ RO_SPEED_LIM, default RO_SPEED_LIM), mecanum yaw,
@@ -172,7 +175,7 @@ class DriveModes:
         ty = self._throttle_y(m)
         self._throttle.publish(RoverThrottleSetpoint(now_us, m.throttle, ty))
         stick = self._steer_stick(m)
-        standing = abs(m.throttle) < FLT_EPSILON and abs(ty) < FLT_EPSILON
+        standing = self.kind != "mecanum" and abs(m.throttle) < FLT_EPSILON
         if abs(stick) > FLT_EPSILON or standing:
             self.held_yaw = _NAN
             rate = self._stick_rate(stick, self._params["RO_YAW_STICK_DZ"])
@@ -198,22 +201,29 @@ class DriveModes:
             self._att.publish(RoverAttitudeSetpoint(now_us, _NAN))
             self._pos.publish(RoverPositionSetpoint(now_us))
             return
+        pn, pe = state.pos_ned
         if self.kind == "mecanum":
+            vn, ve = state.ned_from_body(sx, sy)
+            speed = math.hypot(vn, ve)
+            course = math.atan2(ve, vn)
+            if self.course == self.course and abs(wrap_pi(course - self.course)) > p["RM_COURSE_CTL_TH"]:
+                self.held_yaw = _NAN
             if self.held_yaw != self.held_yaw:
                 self.held_yaw = state.yaw
-            self._speed.publish(RoverSpeedSetpoint(now_us, sx, sy))
-            self._att.publish(RoverAttitudeSetpoint(now_us, self.held_yaw))
-            return
-        pn, pe = state.pos_ned
-        if self.course != self.course:
-            self.course = state.yaw if sx > 0.0 else wrap_pi(state.yaw + math.pi)
-            self.course_start = (pn, pe)
+                self.course = course
+                self.course_start = (pn, pe)
+            yaw = self.held_yaw
+        else:
+            speed = sx
+            if self.course != self.course:
+                self.course = state.yaw if sx > 0.0 else wrap_pi(state.yaw + math.pi)
+                self.course_start = (pn, pe)
+            yaw = _NAN
         sn, se = self.course_start
         cn, ce = math.cos(self.course), math.sin(self.course)
-        along = (pn - sn) * cn + (pe - se) * ce
-        ahead = max(along, 0.0) + 2.0 * p["PP_LOOKAHD_MAX"]
+        ahead = abs((pn - sn) * cn + (pe - se) * ce) + p["PP_LOOKAHD_MAX"]
         target = (sn + ahead * cn, se + ahead * ce)
-        self._pos.publish(RoverPositionSetpoint(now_us, target, self.course_start, sx, _NAN, _NAN))
+        self._pos.publish(RoverPositionSetpoint(now_us, target, self.course_start, speed, abs(speed), yaw))
 
     # -- auto and offboard ----------------------------------------------------------------------
 

@@ -60,3 +60,9 @@ class RoverState:
         w, x, y, z = self.q
         return ((1 - 2 * (y * y + z * z)) * vn + 2 * (x * y + w * z) * ve,
                 2 * (x * y - w * z) * vn + (1 - 2 * (x * x + z * z)) * ve)
+
+    def ned_from_body(self, fwd: float, right: float) -> tuple[float, float]:
+        """A horizontal body (forward, right) vector in NED (north, east), by the attitude."""
+        w, x, y, z = self.q
+        return ((1 - 2 * (y * y + z * z)) * fwd + 2 * (x * y - w * z) * right,
+                2 * (x * y + w * z) * fwd + (1 - 2 * (x * x + z * z)) * right)
