@@ -16,7 +16,7 @@ import pytest
 from fcu.control.fw.position_control import FwPosCtrlMode, quat_to_euler
 from fcu.geo import MapProjection
 from fcu.msg import NavState
-from fcu.msg.position_setpoint import SETPOINT_TYPE_LOITER
+from fcu.msg.position_setpoint import SETPOINT_TYPE_LOITER, SETPOINT_TYPE_POSITION
 from fcu.msg.topics import (
     actuator_motors,
     airspeed_validated,
@@ -112,6 +112,28 @@ def test_takeoff_loiter_offboard_circuit_land():
         assert s.run(180.0, until=lambda: not s.status.armed), "not landed and disarmed in 180 s"
         assert "Landing, flaring" in s.texts()
         assert alt(s) < 0.5 and math.hypot(s.pos.vx, s.pos.vy) < 1.0
+    finally:
+        s.close()
+
+
+def test_offboard_position_setpoint_is_flown_through_in_a_flower_pattern():
+    """The Offboard page's warning: a fixed wing given one position setpoint flies to it, over it
+    and turns back to it again and again (PX4 steers straight at the point, never settles)."""
+    s = airplane()
+    try:
+        take_off_and_loiter(s)
+        target = (s.pos.x + 300.0, s.pos.y)
+        make = lambda: s.position_sp(target[0], target[1], -CRUISE_ALT)  # noqa: E731
+        enter_offboard_with(s, make)
+        dist = []
+        s.stream(make, 150.0, rate_hz=10.0,
+                 until=lambda: dist.append(math.hypot(s.pos.x - target[0], s.pos.y - target[1])) and False)
+        arrived = next(i for i, d in enumerate(dist) if d < 30.0)
+        after = dist[arrived:]
+        overflights = sum(1 for a, b in zip(after, after[1:], strict=False) if b < 8.0 <= a)
+        assert overflights >= 3, overflights
+        assert max(after) < 40.0 and max(after[len(after) // 2:]) > 15.0  # petals, no settling
+        assert s.vehicle.position_control.position_sp_type == SETPOINT_TYPE_POSITION
     finally:
         s.close()
 
