@@ -138,6 +138,28 @@ def test_offboard_position_setpoint_is_flown_through_in_a_flower_pattern():
         s.close()
 
 
+def test_offboard_velocity_setpoint_holds_the_course_and_the_climb_rate():
+    """Firmware: a velocity setpoint sets the course (NPFG bearing) and, through vz, TECS's height
+    rate; the airspeed stays TECS's (the speed of the velocity is not a speed setpoint)."""
+    s = airplane()
+    try:
+        take_off_and_loiter(s)
+        east = lambda: s.velocity_sp(0.0, 11.0, 0.0)  # noqa: E731
+        enter_offboard_with(s, east)
+        s.stream(east, 20.0)
+        a0 = alt(s)
+        s.stream(east, 10.0)
+        course = math.degrees(math.atan2(s.pos.vy, s.pos.vx))
+        assert abs(course - 90.0) < 5.0 and abs(alt(s) - a0) < 2.0
+        climb = lambda: s.velocity_sp(0.0, 11.0, -1.5)  # noqa: E731
+        s.stream(climb, 5.0)
+        a1 = alt(s)
+        s.stream(climb, 10.0)
+        assert (alt(s) - a1) / 10.0 == pytest.approx(1.5, abs=0.3)
+    finally:
+        s.close()
+
+
 def enter_offboard_with(s: Scenario, make) -> None:
     s.stream(make, 1.2)
     assert [a.result for a in s.set_mode(MAIN_OFFBOARD)] == [0]
