@@ -78,7 +78,8 @@ class RoverThrottleSetpoint:
 
     Attributes:
         throttle_body_x: [−1 backwards, 1 forwards].
-        throttle_body_y: [−1 left, 1 right], mecanum only (NaN for the other types).
+        throttle_body_y: [−1 left, 1 right], mecanum only (the other types ignore it; their
+            modules publish 0). The mecanum actuator stage needs it finite.
     """
 
     timestamp_us: int
