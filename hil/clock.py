@@ -44,26 +44,29 @@ class Clock(Protocol):
 class RealTimeClock:
     """Wall-clock time, scaled by ``speed`` (2.0 = simulated time runs twice as fast).
 
-    A wait for a deadline sleeps (``time.sleep``: ``clock_nanosleep`` on Linux, 1 ns timer
-    slack via ``PR_SET_TIMERSLACK`` for the calling thread) until ``spin_ns`` before it, then
-    spins on ``time.monotonic_ns`` for the rest; a deadline closer than the margin is only spun
-    for. The margin buys lateness with CPU: every µs of it is spun on every tick whose sleep
-    returned early enough.
+    A wait for a deadline sleeps until ``spin_ns`` before it (``time.sleep``, which CPython
+    turns into ``clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME)`` at once; 1 ns timer slack via
+    ``PR_SET_TIMERSLACK`` for the calling thread), then spins on ``time.monotonic_ns`` for the
+    rest; a deadline closer than the margin is only spun for. The margin buys lateness with
+    CPU: every µs of it is spun on every tick whose sleep returned early enough. (A ctypes
+    ``clock_nanosleep`` call costs more CPU per tick than ``time.sleep`` here: measured 37-51
+    vs 28-39 µs per 400 Hz sleep and wake-up on the development VM.)
 
     Args:
         speed: simulated seconds per wall second, > 0.
         spin_us: a fixed spin margin (wall µs); None (default) = adaptive: every 64 sleeps the
             margin is set from how late the last 256 sleeps returned (``L``, wall µs after the
-            time asked): the smallest margin that brings 99 % of ticks within ``late_us`` of
-            their deadline (the 99th percentile of ``L`` minus ``late_us``), lowered so that
-            the mean spin per tick (the mean of ``margin - L`` over the sleeps that returned
-            before the deadline) stays within ``spin_budget_us``, within 0..SPIN_MAX_US. An
-            accurate sleep (a free core, SCHED_FIFO) then spins little or not at all; a loaded
-            machine, whose late sleeps come from preemption that no spinning can cover, spends
-            at most the budget.
-        late_us: the lateness (wall µs) the adaptive margin accepts for 99 % of ticks.
+            time asked), by :func:`adaptive_margin_ns`: the smallest margin that brings 99 % of
+            ticks within ``late_us`` of their deadline, lowered so that the mean spin per tick
+            stays within ``spin_budget_us``, and 0 when even that margin leaves the 99th
+            percentile more than ``limit_us`` late (a preempted tail that no affordable spin
+            covers: spinning would only move the median). An accurate sleep (a free core,
+            SCHED_FIFO) then needs little or no spinning; a loaded machine spins not at all.
+        late_us: the lateness (wall µs) the adaptive margin aims at for 99 % of ticks.
         spin_budget_us: the most spinning (wall µs per tick, on average) the adaptive margin
             spends: 25 µs at 400 Hz is 1 % of a core.
+        limit_us: the p99 lateness (wall µs) worth spinning for: the project's real-time
+            target (p99 <= 100 µs).
     """
 
     is_lockstep = False
@@ -72,8 +75,8 @@ class RealTimeClock:
     WINDOW = 256
     EVERY = 64
 
-    def __init__(self, speed: float = 1.0, spin_us: int | None = None, late_us: int = 20,
-                 spin_budget_us: int = 25) -> None:
+    def __init__(self, speed: float = 1.0, spin_us: int | None = None, late_us: int = 50,
+                 spin_budget_us: int = 25, limit_us: int = 100) -> None:
         if not speed > 0:
             raise ValueError(f"speed must be > 0, not {speed}")
         self.speed = speed
@@ -81,6 +84,7 @@ class RealTimeClock:
         self.spin_ns = (self.SPIN_MAX_US if spin_us is None else spin_us) * 1000
         self.late_ns = late_us * 1000
         self.spin_budget_ns = spin_budget_us * 1000
+        self.limit_ns = limit_us * 1000
         self._late: list[int] = []
         self._n = 0
         _set_timer_slack_ns(1)
@@ -94,12 +98,12 @@ class RealTimeClock:
         return self._t0_ns + int(t_us * 1000 / self.speed)
 
     def sleep_until_us(self, deadline_us: int) -> None:
-        target = self.wall_ns_of(deadline_us)
+        target = self._t0_ns + int(deadline_us * 1000 / self.speed)
         mono = time.monotonic_ns
-        remaining = target - mono()
-        if remaining > self.spin_ns:
-            wake = target - self.spin_ns
-            time.sleep((remaining - self.spin_ns) / 1e9)
+        wake = target - self.spin_ns
+        left = wake - mono()
+        if left > 0:
+            time.sleep(left / 1e9)
             if self.adaptive:
                 self._record(mono() - wake)
         while mono() < target:
@@ -114,18 +118,22 @@ class RealTimeClock:
         self._n += 1
         if self._n % self.EVERY == 0:
             self.spin_ns = adaptive_margin_ns(late, self.late_ns, self.spin_budget_ns,
-                                              self.SPIN_MIN_US * 1000, self.SPIN_MAX_US * 1000)
+                                              self.SPIN_MIN_US * 1000, self.SPIN_MAX_US * 1000,
+                                              self.limit_ns)
 
 
-def adaptive_margin_ns(late_ns: list[int], allowed_ns: int, budget_ns: int, lo_ns: int, hi_ns: int) -> int:
+def adaptive_margin_ns(late_ns: list[int], allowed_ns: int, budget_ns: int, lo_ns: int, hi_ns: int,
+                       limit_ns: int | None = None) -> int:
     """The spin margin (ns) for sleeps that returned ``late_ns`` after the time asked: the
     99th percentile minus ``allowed_ns``, lowered until the mean spin ``mean(max(0, m - L))``
-    is at most ``budget_ns``, clamped to ``lo_ns..hi_ns``."""
+    is at most ``budget_ns``; ``lo_ns`` if the 99th percentile then stays more than
+    ``limit_ns`` late (None: no limit); clamped to ``lo_ns..hi_ns``."""
     s = sorted(late_ns)
     n = len(s)
     if not n:
         return hi_ns
-    need = s[min(n - 1, (n * 99) // 100)] - allowed_ns
+    p99 = s[min(n - 1, (n * 99) // 100)]
+    need = p99 - allowed_ns
     # mean spin at margin m with k sleeps below m: (k*m - sum of those k) / n, increasing in m
     total = budget_ns * n
     prefix = 0
@@ -136,6 +144,8 @@ def adaptive_margin_ns(late_ns: list[int], allowed_ns: int, budget_ns: int, lo_n
             afford = (total + prefix) // k
             break
     m = need if need < afford else afford
+    if limit_ns is not None and p99 - (m if m < hi_ns else hi_ns) > limit_ns:
+        return lo_ns
     return lo_ns if m < lo_ns else hi_ns if m > hi_ns else m
 
 
