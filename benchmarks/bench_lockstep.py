@@ -8,7 +8,11 @@ which costs the client ~10 µs per tick — the client's cost, not the emulator'
 median of several runs. ``--no-links``: one onboard link only. ``--airframes 4001,10040``: the
 same run once per airframe in turn (4001: PX4 SITL's gz x500, the default; 10040: SIH's quad),
 each airframe's median printed, so the vehicle models' costs compare
-within one run. ``--compare-sensors``: each run is done twice, alternating, with the built-in
+within one run. Each vehicle type flies its own profile with the same links and client: a
+multicopter the Offboard climb, a rover (10045, 10048, 10049) Offboard velocity 1.5 m/s north,
+a fixed wing (10041) a runway takeoff (MAV_CMD_NAV_TAKEOFF) and the Hold loiter after it —
+``--airframes 4001,10041,10048`` is the lockstep speed per vehicle type.
+``--compare-sensors``: each run is done twice, alternating, with the built-in
 world's sensor models + the sensor-fed estimator (the default) and without them (ground-truth
 estimator, EMU_EKF_SRC 1, as before the sensor models); both medians are printed, and the
 process CPU time per tick too (steadier than wall time on a shared machine).
@@ -82,14 +86,23 @@ def one_run(seconds: float, with_links: bool, instance: int, decode: bool,
             startup.SENSOR_MODULES[:] = saved
     client = Client(("127.0.0.1", api.transport.local_address[1]))
     mav = client.mav
-    sp = mav.set_position_target_local_ned_encode(0, 1, 1, 1, 3576, 0, 0, -5, 0, 0, 0, 0, 0, 0, 0, 0)
+    vehicle_type = vehicle.world.vehicle_type
+    if vehicle_type == "rover":  # Offboard velocity: 1.5 m/s north (position, accel, yaw ignored)
+        sp = mav.set_position_target_local_ned_encode(0, 1, 1, 1, 3527, 0, 0, 0, 1.5, 0, 0, 0, 0, 0, 0, 0)
+    else:  # the multicopter's Offboard climb; a fixed wing streams it too but flies Takeoff
+        sp = mav.set_position_target_local_ned_encode(0, 1, 1, 1, 3576, 0, 0, -5, 0, 0, 0, 0, 0, 0, 0, 0)
     client.send(mav.heartbeat_encode(6, 8, 0, 0, 0, 4))
     for _ in range(10):
         client.send(sp)
         vehicle.run_for(0.05)
-    client.send(mav.command_long_encode(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0))
-    vehicle.run_for(0.05)
+    if vehicle_type != "fixedwing":
+        client.send(mav.command_long_encode(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0))
+        vehicle.run_for(0.05)
     client.send(mav.command_long_encode(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0))
+    if vehicle_type == "fixedwing":  # runway takeoff to MIS_TAKEOFF_ALT, then Hold (loiter)
+        vehicle.run_for(0.05)
+        nan = float("nan")
+        client.send(mav.command_long_encode(1, 1, 22, 0, nan, 0, 0, nan, nan, nan, nan))
     client.poll()
     t0 = time.perf_counter()
     c0 = time.process_time()
