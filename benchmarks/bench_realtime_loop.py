@@ -4,7 +4,9 @@ Runs the whole simulated vehicle (every module, PX4 SITL's two MAVLink links str
 127.0.0.1 ports nobody reads, a ``virtual://`` PWM output with its stall-watchdog thread as a
 real output has) on a :class:`hil.clock.RealTimeClock`, driven by a companion in another
 process on a third, API link (``--client inloop`` runs it as a module of the loop instead, as
-before issue 11, and then its pymavlink parsing counts in the CPU figure), and prints:
+before issue 11, and then its pymavlink parsing counts in the CPU figure; ``--links sitl``
+puts the companion on SITL's onboard link, which then streams to it, as a MAVSDK client of
+``fcu-emu sim`` has it: two links in all), and prints:
 
 * tick rate achieved vs 400 Hz (rate error),
 * lateness of each tick (wake time − absolute deadline): p50 / p99 / p99.9 / max, overruns,
@@ -227,6 +229,9 @@ def main() -> None:
     ap.add_argument("--instance", type=int, default=30)
     ap.add_argument("--client", choices=("process", "inloop"), default="process")
     ap.add_argument("--setpoint", choices=("position", "rates"), default="position")
+    ap.add_argument("--links", choices=("sitl+api", "sitl"), default="sitl+api",
+                    help="sitl: the companion talks to SITL's onboard link (as MAVSDK with fcu-emu "
+                         "sim), no third link")
     ap.add_argument("--before", action="store_true", help="the loop as before issue 11")
     ap.add_argument("--ab", type=int, default=0, metavar="N", help="N before/after pairs")
     ap.add_argument("--baseline", type=Path, default=None, metavar="DIR",
@@ -247,8 +252,13 @@ def main() -> None:
         except PermissionError as exc:
             print(f"SCHED_FIFO not permitted ({exc}); running SCHED_OTHER")
 
-    api = open_link("udp://127.0.0.1:0", "onboard")
-    links = [api, *EndpointConfig.sitl(args.instance).open()]
+    sitl = EndpointConfig.sitl(args.instance).open()
+    if args.links == "sitl":
+        api = sitl[1]
+        links = sitl
+    else:
+        api = open_link("udp://127.0.0.1:0", "onboard")
+        links = [api, *sitl]
     clock = RealTimeClock(spin_us=args.spin_us)
     if args.before:
         ctypes.CDLL(None).prctl(29, ctypes.c_ulong(50_000), 0, 0, 0)  # the kernel's default slack
@@ -308,6 +318,8 @@ def main() -> None:
     margin = (f"{args.spin_us} us" if args.spin_us is not None
               else f"adaptive (ended at {clock.spin_ns // 1000} us)")
     label = "before issue 11" if args.before else f"client {args.client}"
+    label += (", links: SITL's two, the companion on the onboard one" if args.links == "sitl"
+              else ", links: SITL's two + the companion's API link")
     policy = os.sched_getscheduler(0)
     sched = "SCHED_FIFO" if policy == os.SCHED_FIFO else f"SCHED_OTHER nice {os.nice(0)}"
     print(f"real-time loop, full stack, {args.seconds:g} s ({args.seconds - warm:g} s measured), {sched}, "
@@ -340,7 +352,7 @@ def ab(args: argparse.Namespace) -> None:
     for i in range(args.ab):
         for name in ("before", "after") if i % 2 == 0 else ("after", "before"):
             cmd = [sys.executable, __file__, "--seconds", str(args.seconds), "--instance", str(args.instance),
-                   "--setpoint", args.setpoint]
+                   "--setpoint", args.setpoint, "--links", args.links]
             env = dict(os.environ)
             env.pop("FCU_EMU_TREE", None)
             if name == "before":
