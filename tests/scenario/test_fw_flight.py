@@ -77,7 +77,7 @@ def test_takeoff_loiter_offboard_circuit_land():
         cx, cy = loiter_centre(s)
         radii = []
         s.run(30.0, until=lambda: radii.append(math.hypot(s.pos.x - cx, s.pos.y - cy)) and False)
-        assert 65.0 < min(radii) and max(radii) < 95.0, (min(radii), max(radii))  # NAV_LOITER_RAD 80 m
+        assert 75.0 < min(radii) and max(radii) < 85.0, (min(radii), max(radii))  # NAV_LOITER_RAD 80 m
         assert abs(alt(s) - CRUISE_ALT) < 5.0
 
         corners = [(400.0, 0.0), (400.0, 400.0), (0.0, 400.0), (0.0, 0.0)]
