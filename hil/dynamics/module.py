@@ -10,6 +10,10 @@ from hil.dynamics.multicopter import multicopter_from_params
 
 MAX_CATCH_UP_US = 1_000_000
 """Longest gap (µs) simulated after a stall; a longer one is cut to this."""
+JITTER_FRACTION = 0.25
+"""A gap up to ``max_step_us`` × (1 + this) is one step: a real-time tick a little later than
+the one before (its wake-up jitter) is not split in two (that doubled the model's cost on about
+half of the 400 Hz ticks); a lockstep tick is exactly one period anyway."""
 
 
 class DynamicsModule:
@@ -17,7 +21,8 @@ class DynamicsModule:
 
     Each update reads the latest ``actuator_motors`` and ``actuator_servos`` (their ``control``
     tuples go to ``model.step`` as they are; no message yet = empty = stopped / centred) and
-    integrates the model over the time since the previous update, in equal sub-steps of at most
+    integrates the model over the time since the previous update: in one step up to
+    ``max_step_us`` plus :data:`JITTER_FRACTION` of it, else in equal sub-steps of at most
     ``max_step_us``. Like PX4's simulator outputs, motors and servos are disarmed (empty)
     whenever the latest ``actuator_armed`` says not armed, kill or termination (lockdown is
     ignored, as pwm_out_sim does in HIL); without any actuator_armed message the commands are
@@ -42,6 +47,7 @@ class DynamicsModule:
         self.params = params
         self.model: VehicleModel = model if model is not None else multicopter_from_params(params)
         self.max_step_us = max_step_us
+        self._one_step_us = int(max_step_us * (1.0 + JITTER_FRACTION))
         self._motors = bus.channel(actuator_motors)
         self._servos = bus.channel(actuator_servos)
         self._armed = bus.channel(actuator_armed)
@@ -81,7 +87,7 @@ class DynamicsModule:
             msg = self._servos.latest
             servos = msg.control if msg is not None else ()
         step = self.model.step
-        if dt_us <= self.max_step_us:
+        if dt_us <= self._one_step_us:
             step(motors, dt_us * 1e-6, servos)
             return
         n = -(-dt_us // self.max_step_us)

@@ -70,6 +70,21 @@ def test_long_gap_is_integrated_in_substeps():
     assert dyn.model.time_s == pytest.approx(0.02)
 
 
+def test_a_real_time_tick_slightly_late_is_one_step():
+    """A wall-clock tick 300 µs later than the one before is one 2.8 ms step (not two of 1.4 ms);
+    beyond a quarter of a step over it is split as before."""
+    bus, params, dyn = make()
+    calls = []
+    inner = dyn.model.step
+    dyn.model.step = lambda m, dt, s=(): (calls.append(round(dt * 1e6)), inner(m, dt, s))
+    motors(bus, 0.7)
+    dyn.update(0)
+    dyn.update(2800)
+    dyn.update(2800 + 3125)
+    dyn.update(2800 + 3125 + 3200)
+    assert calls == [2800, 3125, 1600, 1600]
+
+
 def test_param_change_rebuilds_model_constants():
     bus, params, dyn = make()
     params.set("SIH_MASS", 3.0)
