@@ -35,13 +35,10 @@ Modes (PX4's navigator mode classes):
   RTL_TYPE 1, 2 or 4, or 3 with the pattern closer than home (PX4 ``rtl_mission_fast.cpp``): the
   mission from its DO_LAND_START on, to touchdown (``mission_result`` keeps the mission's own
   progress). Rally points are not used.
-* AUTO_RTL otherwise (``rtl_direct.cpp``, home as destination): fixed wing: CLIMB (LOITER at
-  the entry point up to the return altitude, as the multicopter's return altitude: RTL_RETURN_ALT,
-  RTL_CONE_ANG, RTL_MIN_DIST), RETURN (LOITER over home at that altitude), DESCEND (LOITER over
-  home at RTL_DESCEND_ALT), HOLD RTL_LAND_DELAY s (−1: stay), LAND at home (touchdown at the home
-  altitude, no previous: a circular landing on the loiter circle). Rover: POSITION at home, IDLE
-  within NAV_ACC_RAD.
-  Texts "RTL: start return at N m (M m above destination)", "RTL: land at destination".
+* AUTO_RTL otherwise (``rtl_direct.cpp``, home as destination): :class:`fcu.navigation.nav_rtl.NavRtl`
+  — fixed wing: climb (LOITER at the entry point), LOITER over home at the return altitude
+  (RTL_LOITER_RAD), LOITER down to RTL_DESCEND_ALT, RTL_LAND_DELAY s (−1: stay), POSITION over
+  home, LAND at home (circular landing); rover: POSITION at home, IDLE within NAV_ACC_RAD.
 * AUTO_LAND (``land.cpp``): fixed wing: LAND at the current position, touchdown at the home
   altitude, no previous (a circular approach of NAV_LOITER_RAD); rover: IDLE.
 * Disarmed, no mode runs (PX4: "do not execute any state machine while we are disarmed"): the

@@ -470,26 +470,37 @@ def test_loiter_unlimited_is_never_left():
 
 # --- RTL and land ----------------------------------------------------------------------------
 def test_fixed_wing_rtl_climbs_returns_descends_loiters_and_lands():
-    r = Rig(RTL_RETURN_ALT=100.0, RTL_DESCEND_ALT=40.0, RTL_LAND_DELAY=3.0)
+    r = Rig(RTL_RETURN_ALT=100.0, RTL_DESCEND_ALT=40.0, RTL_LAND_DELAY=3.0, RTL_LOITER_RAD=120.0)
     r.place(1500, 800, 60)
     r.mode(NavState.AUTO_RTL)
     rtl = r.nav.rtl
-    assert rtl.phase == RtlPhase.CLIMB and r.cur.type == SETPOINT_TYPE_LOITER
+    assert rtl.phase == RtlPhase.CLIMB and r.cur.type == SETPOINT_TYPE_LOITER and r.cur.loiter_radius == 80.0
     assert ne(r.cur) == (1500.0, 800.0) and r.cur.alt == pytest.approx(HOME[2] + 100)
     assert "RTL: start return at 588 m (100 m above destination)" in r.texts
-    r.place(1500, 700, 92)
+    r.place(1500, 720, 89)  # on the circle, 11 m low: still climbing
     r.step()
-    assert rtl.phase == RtlPhase.RETURN and ne(r.cur) == (0.0, 0.0)
-    assert ne(r.triplet.previous) == (1500.0, 700.0)
-    r.place(85, 0, 100)
+    assert rtl.phase == RtlPhase.CLIMB
+    r.place(1500, 720, 92)
     r.step()
-    assert rtl.phase == RtlPhase.DESCEND and r.cur.alt == pytest.approx(HOME[2] + 40)
-    r.place(0, 80, 45)
+    assert rtl.phase == RtlPhase.RETURN and ne(r.cur) == (0.0, 0.0) and r.cur.loiter_radius == 120.0
+    assert ne(r.triplet.previous) == (1500.0, 720.0) and r.cur.alt == pytest.approx(HOME[2] + 100)
+    r.place(125, 0, 100)  # within NAV_ACC_RAD + RTL_LOITER_RAD
+    r.step()
+    tr = r.triplet
+    assert rtl.phase == RtlPhase.DESCEND and tr.current.alt == pytest.approx(HOME[2] + 40)
+    assert tr.next.type == SETPOINT_TYPE_LAND and ne(tr.next) == (0.0, 0.0) and not tr.previous.valid
+    r.place(0, 120, 45)
     r.step()
     assert rtl.phase == RtlPhase.HOLD and r.cur.type == SETPOINT_TYPE_LOITER
     r.step(56)  # 2.8 s of RTL_LAND_DELAY
     assert rtl.phase == RtlPhase.HOLD
     r.step(6)
+    tr = r.triplet
+    assert rtl.phase == RtlPhase.TO_LAND and tr.current.type == SETPOINT_TYPE_POSITION
+    assert ne(tr.current) == (0.0, 0.0) and tr.current.alt == pytest.approx(HOME[2] + 40)
+    assert not tr.previous.valid
+    r.place(5, 5, 40)
+    r.step()
     tr = r.triplet
     assert rtl.phase == RtlPhase.LAND and tr.current.type == SETPOINT_TYPE_LAND
     assert ne(tr.current) == (0.0, 0.0)
@@ -502,11 +513,21 @@ def test_fixed_wing_rtl_already_high_goes_straight_home_and_land_delay_minus_one
     r.place(1000, 0, 120)
     r.mode(NavState.AUTO_RTL)
     assert r.nav.rtl.phase == RtlPhase.RETURN and r.cur.alt == pytest.approx(HOME[2] + 120)
+    assert "RTL: start return at 608 m (120 m above destination)" in r.texts
     r.place(50, 0, 120)
     r.step()
+    assert r.nav.rtl.phase == RtlPhase.DESCEND and r.cur.alt == pytest.approx(HOME[2] + 30)
     r.place(0, 80, 30)
     r.step(200)
     assert r.nav.rtl.phase == RtlPhase.HOLD and r.cur.type == SETPOINT_TYPE_LOITER
+    assert "RTL: completed, loitering" in r.texts
+
+
+def test_rtl_from_the_ground_does_not_fly():
+    r = Rig()
+    r.place(30, 0, 0, landed=True)
+    r.mode(NavState.AUTO_RTL)
+    assert r.nav.rtl.phase == RtlPhase.IDLE and r.cur.type == SETPOINT_TYPE_IDLE
 
 
 def test_rover_rtl_drives_home_and_stops():
