@@ -6,7 +6,7 @@ CA_ROTOR_COUNT 1, CA_SV_CS_COUNT 3):
 ========== =============================== ===================================================
 slot        PX4 configuration               meaning of a positive command
 ========== =============================== ===================================================
-motors[0]   CA_ROTOR0 (propeller, +x)       throttle in [0, 1]: thrust SIH_T_MAX·u along body +x
+motors[0]   CA_ROTOR0 (propeller, +x)       throttle u in [0, 1]: the forward thruster (SIH_F_*)
 servos[0]   CA_SV_CS0_TYPE 1 (Left Aileron) left aileron trailing edge up, right aileron down
             CA_SV_CS0_TRQ_R −0.5            (SIH links both): rolls LEFT (negative roll)
 servos[1]   CA_SV_CS1_TYPE 3 (Elevator)     trailing edge up: pitches nose UP
@@ -21,10 +21,17 @@ above hold: an allocator using that effectiveness gets a negative servos[0] for 
 (right) roll demand. Full scale ±1 is ±15° of deflection (SIH's FLAP_MAX). NaN motor = stopped,
 NaN servo = centred; values outside the range are clamped.
 
-Model (SIH's fixed-wing branch, ``sih.cpp`` / ``aero.hpp`` of PX4 v1.15), per step of dt s:
+Model (SIH's fixed-wing branch, ``sih.cpp`` / ``aero.hpp``: the airframe and aerodynamics of PX4
+v1.15, the propeller of PX4 main since PR #26720 "feat(sih): add propeller model with advance
+ratio" as airframe 10041 configures it since PR #28362), per step of dt s:
 
-* Throttle: first-order lag SIH_T_TAU (exact discretisation); thrust T = SIH_T_MAX·u along body
-  +x through the centre of mass (no propeller torque, as SIH v1.15).
+* Throttle: first-order lag SIH_T_TAU (exact discretisation) to u. Propeller:
+  :class:`ForwardThruster` (SIH's ``Thruster``): with 10041's SIH_F_* the UIUC APC 8x6" fit at
+  SIH_F_RPM_MAX 13000, thrust C_T(J)·ρ·n²·D⁴ along body +x through the centre of mass, falling
+  with the advance ratio J of the air-relative body-x speed, and the shaft torque
+  C_P(J)/(2π)·ρ·n²·D⁵ as a body +x (roll) moment, both at ρ 1.225 as sih.cpp calls them;
+  without propeller coefficients SIH's static T = SIH_F_T_MAX·u, Q = SIH_F_Q_MAX·u. SIH_T_MAX
+  is not used (as PX4 main: it is the multicopter rotors' constant).
 * Aerodynamics: five flat-plate segments (:data:`SIH_AIRPLANE_SEGMENTS`: wing halves, tailplane,
   fin, fuselage), each seeing the body air-relative velocity (wind SIH_WIND_N/E) plus ω × r at
   its aerodynamic centre, turned into the plate's frame by its dihedral; the tailplane and fin
@@ -54,12 +61,16 @@ the far side of the root and lands anywhere (−178° for the undeflected wing, 
 a different value for every deflection, which makes the ailerons lift asymmetrically); here the
 same equation is solved from the near side. SIH's stall table interpolation reads 12 entries of
 a 10-entry aspect-ratio table; here the 10 defined pairs are used. Drag uses the air-relative
-velocity (SIH v1.15: the ground velocity; newer SIH: air-relative).
+velocity (SIH v1.15: the ground velocity; newer SIH: air-relative). With propeller coefficients
+PX4 rewrites SIH_F_T_MAX / SIH_F_Q_MAX at start with the model's static values; here the
+parameters stay as set (:attr:`ForwardThruster.static_thrust_max_n` gives the value).
 
-Performance of these constants (ρ at 488 m): level flight needs ≈ 0.62 throttle at 10 m/s and
-0.80 at 12 m/s; above ≈ 13.8 m/s (below PX4's FW_AIRSPD_TRIM of 15 m/s) full throttle no longer
-holds altitude, because SIH_KDV (0.2 N/(m/s)) and the slipstream drag on tail and fin eat most
-of SIH_T_MAX. Lift-off near 10 m/s with neutral elevator, about 8 m/s with up elevator.
+Performance of these constants (ρ at 488 m), wings level with the propeller torque held by the
+ailerons (≈ 0.08 aileron): level flight needs ≈ 0.35 throttle at 10 m/s, 0.45 at 12 m/s and 0.64 at
+PX4's FW_AIRSPD_TRIM of 15 m/s (6.7 N of the 11.3 N available there); full throttle holds level at
+≈ 19.7 m/s (PR #28362's figure). Most added thrust returns as slipstream drag on tail and fin.
+Static thrust 12.8 N (4.4 × the weight): the airplane lifts off near 8.5 m/s with neutral
+elevator, and with up elevator rotates early and climbs on its thrust.
 """
 
 from __future__ import annotations
@@ -331,6 +342,88 @@ third of the chord), tailplane with elevator and fin with rudder (both in the sl
 0.1 m propeller), fuselage (a vertical plate at the centre of mass)."""
 
 
+INCH_M = 0.0254
+"""m per inch (SIH_F_DIA_INCH is in inches)."""
+
+THRUSTER_RHO_KG_M3 = 1.225
+"""Air density SIH's forward thruster is evaluated at (sih.cpp passes none, so the Thruster's
+sea-level default applies at any altitude; the slipstream on the tail uses the local density)."""
+
+
+@dataclass(frozen=True, slots=True)
+class ForwardThruster:
+    """SIH's forward thruster (class ``Thruster`` of ``aero.hpp``, PX4 main since PR #26720
+    "feat(sih): add propeller model with advance ratio"; the airplane flies it since PR #28362).
+
+    With SIH_F_CT0 > 0 and SIH_F_CP0 > 0 (``dynamic``) it is the propeller model of the UIUC
+    propeller database: rotational speed n = SIH_F_RPM_MAX·√u / 60 rev/s (u the lagged throttle
+    in [0, 1], so the static thrust is proportional to u), diameter D = SIH_F_DIA_INCH·0.0254 m,
+    advance ratio J = v_x / (n·D) with v_x the air-relative body-x speed (m/s), thrust
+    T = max(CT0 + CT1·J + CT2·J², 0)·ρ·n²·D⁴ (no windmilling) and shaft torque
+    Q = max(CP0 + CP1·J + CP2·J², 0)/(2π)·ρ·n²·D⁵, ρ = :data:`THRUSTER_RHO_KG_M3`; n ≤ 1e-4 rev/s
+    gives nothing. Otherwise it is SIH's static model T = SIH_F_T_MAX·u, Q = SIH_F_Q_MAX·u.
+    SIH applies T along body +x through the centre of mass and Q as a body +x (roll) moment.
+
+    Attributes:
+        thrust_max_n: N, SIH_F_T_MAX (static model only; PX4 overwrites the parameter with
+            :attr:`static_thrust_max_n` of the dynamic model at start).
+        torque_max_nm: Nm, SIH_F_Q_MAX (static model only, likewise overwritten).
+        ct: (SIH_F_CT0, SIH_F_CT1, SIH_F_CT2), thrust coefficient polynomial in J.
+        cp: (SIH_F_CP0, SIH_F_CP1, SIH_F_CP2), power coefficient polynomial in J.
+        diameter_inch: SIH_F_DIA_INCH.
+        rpm_max: rev/min at full throttle, SIH_F_RPM_MAX.
+    """
+
+    thrust_max_n: float = 2.0
+    torque_max_nm: float = 0.0165
+    ct: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    cp: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    diameter_inch: float = 0.1
+    rpm_max: float = 6000.0
+
+    @property
+    def dynamic(self) -> bool:
+        """True when the advance-ratio model runs (SIH_F_CT0 > 0 and SIH_F_CP0 > 0, as sih.cpp)."""
+        return self.ct[0] > 0.0 and self.cp[0] > 0.0
+
+    @property
+    def diameter_m(self) -> float:
+        return self.diameter_inch * INCH_M
+
+    def thrust_torque(self, u: float, vx_mps: float = 0.0) -> tuple[float, float]:
+        """(thrust N, torque Nm) at throttle ``u`` in [0, 1] and air-relative body-x speed
+        ``vx_mps`` (m/s)."""
+        if not self.dynamic:
+            return self.thrust_max_n * u, self.torque_max_nm * u
+        n = self.rpm_max * math.sqrt(u) / 60.0 if u > 0.0 else 0.0
+        if n <= 1e-4:
+            return 0.0, 0.0
+        d = self.diameter_inch * INCH_M
+        j = vx_mps / (n * d)
+        c0, c1, c2 = self.ct
+        ct = c0 + (c1 + c2 * j) * j
+        p0, p1, p2 = self.cp
+        cp = p0 + (p1 + p2 * j) * j
+        k = THRUSTER_RHO_KG_M3 * n * n * d * d * d * d
+        return (ct if ct > 0.0 else 0.0) * k, (cp if cp > 0.0 else 0.0) / (2.0 * math.pi) * k * d
+
+    @property
+    def static_thrust_max_n(self) -> float:
+        """N, thrust at full throttle standing still (what PX4 writes to SIH_F_T_MAX)."""
+        return self.thrust_torque(1.0)[0]
+
+    @property
+    def static_torque_max_nm(self) -> float:
+        """Nm, torque at full throttle standing still (what PX4 writes to SIH_F_Q_MAX)."""
+        return self.thrust_torque(1.0)[1]
+
+
+AIRFRAME_10041_THRUSTER = ForwardThruster(
+    ct=(0.131, 0.004, -0.146), cp=(0.0777, 0.0498, -0.11), diameter_inch=8.0, rpm_max=13000.0)
+"""PX4 main's airframe 10041 propeller (PR #28362): the UIUC APC 8x6" fit of 10043 at
+13000 rpm: 12.8 N and 0.25 Nm static, 11.3 N at 15 m/s."""
+
+
 @dataclass(frozen=True, slots=True)
 class FixedWingConfig:
     """Physical constants of the airplane (defaults: PX4 airframe 10041's SIH values).
@@ -341,7 +434,7 @@ class FixedWingConfig:
             elevator and rudder deflections.
         mass_kg: kg (SIH_MASS), > 0.
         inertia: kg m², symmetric 3×3 about body FRD (SIH_I*), positive definite.
-        thrust_max_n: N, propeller thrust at full throttle (SIH_T_MAX), along body +x.
+        thruster: the propeller (SIH's forward thruster, SIH_F_*), along body +x.
         motor_tau_s: s, throttle first-order lag (SIH_T_TAU); ≤ 0 = none.
         drag_n_per_mps: N/(m/s), linear drag on the air-relative velocity (SIH_KDV).
         damping_nm_per_radps: Nm/(rad/s), angular damping (SIH_KDW).
@@ -358,7 +451,7 @@ class FixedWingConfig:
     segments: tuple[AeroSegment, ...] = SIH_AIRPLANE_SEGMENTS
     mass_kg: float = 0.3
     inertia: tuple[Vec3, Vec3, Vec3] = ((0.00402, 0.0, 0.00046), (0.0, 0.0144, 0.0), (0.00046, 0.0, 0.0177))
-    thrust_max_n: float = 6.0
+    thruster: ForwardThruster = AIRFRAME_10041_THRUSTER
     motor_tau_s: float = 0.05
     drag_n_per_mps: float = 0.2
     damping_nm_per_radps: float = 0.025
@@ -410,7 +503,8 @@ class FixedWing:
 
     State attributes are those of :class:`hil.dynamics.base.VehicleModel` (tuples, replaced
     every step), plus ``motor_outputs`` (the lagged throttle), ``angles_of_attack_rad`` (of
-    the segments at the last step, for tests and plots) and ``air_density`` (kg/m³).
+    the segments at the last step, for tests and plots), ``thrust_n`` (the propeller's thrust at
+    the last evaluation, N) and ``air_density`` (kg/m³).
     """
 
     vehicle_type = "fixedwing"
@@ -425,6 +519,7 @@ class FixedWing:
         self.on_ground = True
         self.time_s = 0.0
         self._u = 0.0
+        self.thrust_n = 0.0
         self.air_density = isa_density(488.0)
         self.set_config(config or FixedWingConfig())
 
@@ -512,12 +607,13 @@ class FixedWing:
         wx, wy, wz = self.rates_frd
         rho = isa_density(cfg.origin_alt_amsl_m - self.position_ned[2])
         self.air_density = rho
-        thrust = cfg.thrust_max_n * self._u
+        thrust, torque = cfg.thruster.thrust_torque(self._u, ux)
+        self.thrust_n = thrust
         plates = self._plates
         kdv = cfg.drag_n_per_mps
         fx, fy, fz = thrust - kdv * ux, -kdv * uy, -kdv * uz
         kdw = cfg.damping_nm_per_radps
-        mx, my, mz = -kdw * wx, -kdw * wy, -kdw * wz
+        mx, my, mz = torque - kdw * wx, -kdw * wy, -kdw * wz
         d = FLAP_MAX_RAD
         defl = (-ail * d, ail * d, -elev * d, rud * d)
         for k, plate in enumerate(plates):
@@ -694,7 +790,24 @@ def _attitude(pitch: float, yaw: float) -> Quat:
 _SIH_DEFAULTS = {d.name: d.default for d in SIH_PARAMS}
 
 
+SIH_F_PARAMS = (
+    param_float("SIH_F_T_MAX", 2.0, 0.0, None, "N", "Forward thruster max thrust (N)"),
+    param_float("SIH_F_Q_MAX", 0.0165, 0.0, None, "Nm", "Forward thruster max torque (Nm)"),
+    param_float("SIH_F_CT0", 0.0, 0.0, None, "", "Forward thruster static thrust coefficient"),
+    param_float("SIH_F_CT1", 0.0, None, None, "", "Forward thruster thrust coefficient 1"),
+    param_float("SIH_F_CT2", 0.0, None, 0.0, "", "Forward thruster thrust coefficient 2"),
+    param_float("SIH_F_CP0", 0.0, 0.0, None, "", "Forward thruster static power coefficient"),
+    param_float("SIH_F_CP1", 0.0, None, None, "", "Forward thruster power coefficient 1"),
+    param_float("SIH_F_CP2", 0.0, None, 0.0, "", "Forward thruster power coefficient 2"),
+    param_float("SIH_F_DIA_INCH", 0.1, 0.1, None, "inch", "Forward thruster propeller diameter in inches"),
+    param_float("SIH_F_RPM_MAX", 6000.0, 0.1, None, "rpm", "Forward thruster max RPM"),
+)
+"""SIH's forward-thruster parameters as PX4 main's ``sih_params.yaml`` (names, defaults, ranges,
+short descriptions): the static model (SIH_F_T_MAX, SIH_F_Q_MAX) unless SIH_F_CT0 > 0 and
+SIH_F_CP0 > 0 select the advance-ratio model (:class:`ForwardThruster`)."""
+
 PARAMS = (
+    *SIH_F_PARAMS,
     param_float("EMU_FW_WHL_MU", 0.04, 0.0, 1.0, "",
                 "Fixed-wing model: wheel rolling-resistance coefficient on the runway"),
     param_float("EMU_FW_WHL_MUS", 0.08, 0.0, 2.0, "",
@@ -702,14 +815,15 @@ PARAMS = (
     param_float("EMU_FW_GND_PMAX", 15.0, 0.0, 45.0, "deg",
                 "Fixed-wing model: highest nose-up attitude on the ground (tail strike)"),
 )
-"""The model's own constants (where SIH is silent: the wheels), declared by the vehicle entry."""
+"""The model's parameters, declared by the vehicle entry: SIH's forward thruster and the model's own
+constants where SIH is silent (the wheels)."""
 
 _OWN_DEFAULTS = {d.name: d.default for d in PARAMS}
 
 
 def fixedwing_config_from_params(params: Parameters, base: FixedWingConfig | None = None) -> FixedWingConfig:
-    """``base`` (default :class:`FixedWingConfig`) with SIH_MASS, SIH_I*, SIH_T_MAX, SIH_T_TAU,
-    SIH_KDV, SIH_KDW, SIH_WIND_N/E and the EMU_FW_* wheel constants from ``params``
+    """``base`` (default :class:`FixedWingConfig`) with SIH_MASS, SIH_I*, SIH_F_* (the forward
+    thruster), SIH_T_TAU, SIH_KDV, SIH_KDW, SIH_WIND_N/E and the EMU_FW_* wheel constants from ``params``
     (undeclared ones: their defaults). ValueError for a physically impossible mass or inertia."""
     b = base or FixedWingConfig()
     s = {n: (params[n] if n in params else v) for n, v in (_SIH_DEFAULTS | _OWN_DEFAULTS).items()}
@@ -719,7 +833,11 @@ def fixedwing_config_from_params(params: Parameters, base: FixedWingConfig | Non
         inertia=((s["SIH_IXX"], s["SIH_IXY"], s["SIH_IXZ"]),
                  (s["SIH_IXY"], s["SIH_IYY"], s["SIH_IYZ"]),
                  (s["SIH_IXZ"], s["SIH_IYZ"], s["SIH_IZZ"])),
-        thrust_max_n=s["SIH_T_MAX"],
+        thruster=ForwardThruster(
+            thrust_max_n=s["SIH_F_T_MAX"], torque_max_nm=s["SIH_F_Q_MAX"],
+            ct=(s["SIH_F_CT0"], s["SIH_F_CT1"], s["SIH_F_CT2"]),
+            cp=(s["SIH_F_CP0"], s["SIH_F_CP1"], s["SIH_F_CP2"]),
+            diameter_inch=s["SIH_F_DIA_INCH"], rpm_max=s["SIH_F_RPM_MAX"]),
         motor_tau_s=s["SIH_T_TAU"],
         drag_n_per_mps=s["SIH_KDV"],
         damping_nm_per_radps=s["SIH_KDW"],
@@ -744,11 +862,17 @@ AIRFRAME_10041_DEFAULTS: dict[str, float | int] = {
     "CA_SV_CS_COUNT": 3, "CA_SV_CS0_TYPE": 1, "CA_SV_CS0_TRQ_R": -0.5,
     "CA_SV_CS1_TYPE": 3, "CA_SV_CS1_TRQ_P": 1.0, "CA_SV_CS2_TYPE": 4, "CA_SV_CS2_TRQ_Y": 1.0,
     "PWM_MAIN_FUNC3": 201, "PWM_MAIN_FUNC4": 202, "PWM_MAIN_FUNC5": 203, "PWM_MAIN_FUNC6": 101,
-    "SIH_T_MAX": 6.0, "SIH_MASS": 0.3, "SIH_IXX": 0.00402, "SIH_IYY": 0.0144, "SIH_IZZ": 0.0177,
-    "SIH_IXZ": 0.00046, "SIH_KDV": 0.2, "RWTO_TKOFF": 1,
+    "SIH_MASS": 0.3, "SIH_IXX": 0.00402, "SIH_IYY": 0.0144, "SIH_IZZ": 0.0177,
+    "SIH_IXZ": 0.00046, "SIH_KDV": 0.2,
+    "SIH_F_CT0": 0.131, "SIH_F_CT1": 0.004, "SIH_F_CT2": -0.146,
+    "SIH_F_CP0": 0.0777, "SIH_F_CP1": 0.0498, "SIH_F_CP2": -0.11,
+    "SIH_F_DIA_INCH": 8.0, "SIH_F_RPM_MAX": 13000.0,
+    "RWTO_TKOFF": 1, "FW_T_CLMB_MAX": 8.0,
 }
-"""What PX4's airframe 10041 (with rc.fw_defaults' MAV_TYPE 1) sets for the autopilot and SIH:
-the control-surface layout of the module docstring, the output functions, the physics. The
+"""What PX4 main's airframe 10041 (with rc.fw_defaults' MAV_TYPE 1) sets for the autopilot and
+SIH, as of PR #28362: the control-surface layout of the module docstring, the output functions,
+the physics with the advance-ratio propeller (SIH_F_*, no SIH_T_MAX any more) and
+FW_T_CLMB_MAX 8 m/s (a 30° climb at the 15 m/s trim airspeed). The
 propeller sits on the centre line (CA_ROTOR0_PX/PY 0: PX4's defaults, which 10041 relies on;
 this emulator's CA_ROTOR defaults are the x500's arms, whose offset would mix rudder with
 throttle)."""

@@ -1,5 +1,5 @@
-"""PX4 SIH's airplane (hil.dynamics.fixedwing): trim, stall, control-surface signs in PX4's
-convention, the runway takeoff, ground handling and bad input."""
+"""PX4 SIH's airplane (hil.dynamics.fixedwing): trim at PX4's airspeeds, the advance-ratio propeller,
+stall, control-surface signs in PX4's convention, the runway takeoff, ground handling and bad input."""
 
 import math
 
@@ -9,7 +9,6 @@ from fcu.control.fw.params import PARAMS as FW_PARAMS
 from hil.dynamics.fixedwing import (
     SIHSIM_AIRPLANE,
     FixedWing,
-    FixedWingConfig,
     _attitude,
     isa_density,
 )
@@ -28,59 +27,71 @@ def euler(q):
     return roll, pitch, yaw
 
 
-def level_residual(model, speed, pitch, elevator, throttle):
-    """(force along the path, vertical force incl. weight, pitching moment) in level flight
-    at ``speed`` m/s with body pitch = angle of attack ``pitch``."""
+def level_residual(model, speed, pitch, elevator, throttle, aileron=0.0):
+    """(force along the path, vertical force incl. weight, pitching moment, rolling moment) in
+    level flight at ``speed`` m/s with body pitch = angle of attack ``pitch``."""
     model.set_state((0.0, 0.0, -50.0), (speed, 0.0, 0.0), _attitude(pitch, 0.0), throttle=throttle)
-    fx, _, fz, _, my, _ = model.loads_frd((0.0, elevator, 0.0))
+    fx, _, fz, mx, my, _ = model.loads_frd((aileron, elevator, 0.0))
     c, s = math.cos(pitch), math.sin(pitch)
-    return (c * fx + s * fz, -s * fx + c * fz + model.config.mass_kg * G, my)
+    return (c * fx + s * fz, -s * fx + c * fz + model.config.mass_kg * G, my, mx)
 
 
-def solve3(a, b):
+def solve(a, b):
+    n = len(b)
     m = [row[:] + [v] for row, v in zip(a, b, strict=True)]
-    for i in range(3):
-        p = max(range(i, 3), key=lambda r: abs(m[r][i]))
+    for i in range(n):
+        p = max(range(i, n), key=lambda r: abs(m[r][i]))
         m[i], m[p] = m[p], m[i]
-        for r in range(3):
+        for r in range(n):
             if r != i:
                 f = m[r][i] / m[i][i]
                 m[r] = [x - f * y for x, y in zip(m[r], m[i], strict=True)]
-    return [m[i][3] / m[i][i] for i in range(3)]
+    return [m[i][n] / m[i][i] for i in range(n)]
 
 
 def trim(speed):
-    """(pitch rad, elevator, throttle) of unaccelerated level flight, by Newton's method; the
-    throttle is not clamped here so an impossible trim shows as a value above 1."""
+    """(pitch rad, elevator, throttle, aileron) of unaccelerated wings-level flight, by Newton's
+    method; the aileron holds the propeller torque. The throttle is not clamped here, so an
+    impossible trim shows as a value above 1."""
     model = FixedWing()
-    x = [0.0, 0.0, 0.5]
+    x = [0.0, 0.0, 0.5, 0.0]
     for _ in range(25):
         r = level_residual(model, speed, *x)
         cols = []
-        for k in range(3):
+        for k in range(4):
             xp = list(x)
             xp[k] += 1e-6
             cols.append([(a - b) / 1e-6 for a, b in zip(level_residual(model, speed, *xp), r, strict=True)])
-        jac = [[cols[k][i] for k in range(3)] for i in range(3)]
-        x = [a + d for a, d in zip(x, solve3(jac, [-v for v in r]), strict=True)]
+        jac = [[cols[k][i] for k in range(4)] for i in range(4)]
+        x = [a + d for a, d in zip(x, solve(jac, [-v for v in r]), strict=True)]
     return x
 
 
-def thrust_free_trim(speed):
-    """Trim with the throttle allowed above 1 (thrust scaled past SIH_T_MAX, slipstream too):
-    how much throttle level flight would need."""
-    big = FixedWing(FixedWingConfig(thrust_max_n=12.0))
-    x = [0.0, 0.0, 0.25]
-    for _ in range(25):
-        r = level_residual(big, speed, *x)
-        cols = []
-        for k in range(3):
-            xp = list(x)
-            xp[k] += 1e-6
-            cols.append([(a - b) / 1e-6 for a, b in zip(level_residual(big, speed, *xp), r, strict=True)])
-        jac = [[cols[k][i] for k in range(3)] for i in range(3)]
-        x = [a + d for a, d in zip(x, solve3(jac, [-v for v in r]), strict=True)]
-    return x[2] * 2.0
+def full_throttle_level_speed():
+    """m/s at which full throttle just holds level flight (bisection on the excess force along
+    the path with lift, pitching and rolling moment trimmed by pitch, elevator and aileron)."""
+    model = FixedWing()
+
+    def excess(speed):
+        x = [0.0, 0.0, 0.0]
+        for _ in range(25):
+            r = level_residual(model, speed, x[0], x[1], 1.0, x[2])[1:]
+            cols = []
+            for k in range(3):
+                xp = list(x)
+                xp[k] += 1e-6
+                rk = level_residual(model, speed, xp[0], xp[1], 1.0, xp[2])[1:]
+                cols.append([(a - b) / 1e-6 for a, b in zip(rk, r, strict=True)])
+            jac = [[cols[k][i] for k in range(3)] for i in range(3)]
+            x = [a + d for a, d in zip(x, solve(jac, [-v for v in r]), strict=True)]
+        return level_residual(model, speed, x[0], x[1], 1.0, x[2])[0]
+
+    lo, hi = FW_DEFAULTS["FW_AIRSPD_TRIM"], 25.0
+    assert excess(lo) > 0.0 > excess(hi)
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if excess(mid) > 0.0 else (lo, mid)
+    return 0.5 * (lo + hi)
 
 
 def run(model, seconds, throttle, servos=(0.0, 0.0, 0.0), check=None):
@@ -91,28 +102,74 @@ def run(model, seconds, throttle, servos=(0.0, 0.0, 0.0), check=None):
 
 
 # --- trim -------------------------------------------------------------------------------------
-@pytest.mark.parametrize("speed", [FW_DEFAULTS["FW_AIRSPD_MIN"], 12.0])
+@pytest.mark.parametrize("speed", [FW_DEFAULTS["FW_AIRSPD_MIN"], 12.0, FW_DEFAULTS["FW_AIRSPD_TRIM"]])
 def test_trimmed_level_flight_exists_and_lift_equals_weight(speed):
-    pitch, elevator, throttle = trim(speed)
+    pitch, elevator, throttle, aileron = trim(speed)
     model = FixedWing()
-    assert max(map(abs, level_residual(model, speed, pitch, elevator, throttle))) < 1e-6
+    assert max(map(abs, level_residual(model, speed, pitch, elevator, throttle, aileron))) < 1e-6
     assert 0.0 < throttle < 1.0 and abs(elevator) < 0.5 and abs(math.degrees(pitch)) < 5.0
+    assert 0.0 < aileron < 0.2, "the propeller's body +x torque is held by a little (left-rolling) aileron"
     model.set_state((0.0, 0.0, -50.0), (speed, 0.0, 0.0), _attitude(pitch, 0.0), throttle=throttle)
-    fx, _, fz, _, _, _ = model.loads_frd((0.0, elevator, 0.0))
+    fx, _, fz, _, _, _ = model.loads_frd((aileron, elevator, 0.0))
     lift = -fz * math.cos(pitch) + fx * math.sin(pitch)
     assert lift == pytest.approx(0.3 * G, rel=1e-6)
     # held for 2 s the trimmed controls keep the airplane near its altitude and speed
-    run(model, 2.0, throttle, (0.0, elevator, 0.0))
+    run(model, 2.0, throttle, (aileron, elevator, 0.0))
     assert abs(model.position_ned[2] + 50.0) < 1.0
     assert abs(math.hypot(*model.velocity_ned) - speed) < 1.0
     assert max(map(abs, model.rates_frd)) < 0.2
 
 
-def test_at_px4_trim_airspeed_level_flight_needs_more_than_full_throttle():
-    # SIH_KDV 0.2 and the slipstream drag on tail and fin: documented limit of SIH's airplane
+def test_px4_trim_airspeed_is_flown_level_below_full_throttle():
+    # PX4 PR #28362: the 13000 rpm APC 8x6 makes FW_AIRSPD_TRIM 15 m/s flyable, 19.7 m/s flat out
     assert FW_DEFAULTS["FW_AIRSPD_TRIM"] == 15.0
-    assert 0.80 < trim(12.0)[2] < 0.82
-    assert thrust_free_trim(FW_DEFAULTS["FW_AIRSPD_TRIM"]) > 1.05
+    throttle = trim(15.0)[2]
+    assert 0.55 < throttle < 0.75
+    assert trim(10.0)[2] < trim(12.0)[2] < throttle
+    assert full_throttle_level_speed() == pytest.approx(19.7, abs=0.5)
+
+
+# --- propeller (SIH's forward Thruster) --------------------------------------------------------
+def test_static_thrust_and_torque_of_the_apc_8x6_at_13000_rpm():
+    n, d = 13000.0 / 60.0, 8.0 * 0.0254
+    thrust, torque = 0.131 * 1.225 * n * n * d**4, 0.0777 / (2.0 * math.pi) * 1.225 * n * n * d**5
+    prop = SIHSIM_AIRPLANE.create(vehicle_parameters(SIHSIM_AIRPLANE)).config.thruster
+    assert prop.dynamic and prop.static_thrust_max_n == pytest.approx(thrust, rel=1e-12)
+    assert thrust == pytest.approx(12.84, abs=0.01) and torque == pytest.approx(0.2464, abs=1e-4)
+    assert prop.thrust_torque(1.0) == pytest.approx((thrust, torque), rel=1e-12)
+    # rpm ∝ √throttle: standing still, thrust and torque are proportional to the throttle
+    assert prop.thrust_torque(0.25) == pytest.approx((0.25 * thrust, 0.25 * torque), rel=1e-12)
+    assert prop.thrust_torque(0.0) == (0.0, 0.0)
+    # on the model: thrust along body +x, torque about body +x (as SIH), at rest in still air
+    model = FixedWing()
+    model.set_state((0.0, 0.0, -50.0), (0.0, 0.0, 0.0), throttle=1.0)
+    fx, fy, _, mx, _, _ = model.loads_frd()
+    assert model.thrust_n == pytest.approx(thrust, rel=1e-12)
+    assert mx == pytest.approx(torque, rel=1e-9) and fy == pytest.approx(0.0, abs=1e-12)
+    assert 0.8 * thrust < fx < thrust, "the slipstream drags on tail and fin"
+
+
+def test_thrust_falls_with_advance_ratio_and_never_windmills():
+    prop = FixedWing().config.thruster
+    speeds = [1.0 + 0.5 * k for k in range(0, 99)]
+    thrusts = [prop.thrust_torque(1.0, v)[0] for v in speeds]
+    assert all(b < a for a, b in zip(thrusts, thrusts[1:], strict=False) if a > 0.0)
+    assert prop.thrust_torque(1.0, 15.0)[0] == pytest.approx(11.3, abs=0.05)  # PR #28362's trim figure
+    assert prop.thrust_torque(1.0, 20.0)[0] == pytest.approx(10.0, abs=0.1)
+    j_zero = (0.004 + math.sqrt(0.004**2 + 4 * 0.146 * 0.131)) / (2 * 0.146)
+    v_zero = j_zero * 13000.0 / 60.0 * 8.0 * 0.0254
+    assert prop.thrust_torque(1.0, v_zero - 0.5)[0] > 0.0
+    assert prop.thrust_torque(1.0, v_zero + 0.5)[0] == 0.0 == thrusts[-1]
+    # at a lower throttle the propeller turns slower: the same airspeed is a higher J
+    assert prop.thrust_torque(0.25, 10.0)[0] / prop.thrust_torque(0.25)[0] < (
+        prop.thrust_torque(1.0, 10.0)[0] / prop.thrust_torque(1.0)[0])
+
+
+def test_static_thruster_model_without_propeller_coefficients():
+    params = vehicle_parameters(SIHSIM_AIRPLANE, {"SIH_F_CT0": 0.0, "SIH_F_T_MAX": 6.0, "SIH_F_Q_MAX": 0.01})
+    prop = SIHSIM_AIRPLANE.create(params).config.thruster
+    assert not prop.dynamic
+    assert prop.thrust_torque(0.5, 15.0) == pytest.approx((3.0, 0.005))
 
 
 # --- stall ------------------------------------------------------------------------------------
@@ -171,9 +228,10 @@ def test_each_control_surface_turns_the_airplane_as_px4_expects(servo, axis, sig
 def test_ailerons_act_symmetrically():
     model = FixedWing()
     model.set_state((0.0, 0.0, -50.0), (12.0, 0.0, 0.0), throttle=0.5)
+    base = model.loads_frd()[3]  # the propeller torque
     left = model.loads_frd((-0.5, 0.0, 0.0))
     right = model.loads_frd((0.5, 0.0, 0.0))
-    assert left[3] == pytest.approx(-right[3], rel=0.05)
+    assert left[3] - base == pytest.approx(base - right[3], rel=0.05)
     assert left[2] == pytest.approx(right[2], rel=1e-9)
 
 
@@ -182,7 +240,7 @@ def test_runway_takeoff_reaches_rotation_speed_and_climbs_with_up_elevator():
     model = FixedWing()
     model.reset((0.0, 0.0, 0.0), 0.5)
     speeds = []
-    run(model, 0.4, 1.0, check=lambda m, k: speeds.append(math.hypot(*m.velocity_ned[:2])))
+    run(model, 0.2, 1.0, check=lambda m, k: speeds.append(math.hypot(*m.velocity_ned[:2])))
     assert model.on_ground, "left the ground below rotation speed with neutral elevator"
     assert all(b >= a for a, b in zip(speeds, speeds[1:], strict=False))
     while model.on_ground and math.hypot(*model.velocity_ned[:2]) < 8.0:
@@ -203,7 +261,7 @@ def test_runway_takeoff_reaches_rotation_speed_and_climbs_with_up_elevator():
 def test_rolls_out_and_stops_on_the_runway():
     model = FixedWing()
     model.reset()
-    run(model, 0.3, 1.0)
+    run(model, 0.2, 1.0)
     v0 = model.velocity_ned[0]
     assert model.on_ground and 3.0 < v0 < 8.0
     run(model, 20.0, 0.0)
@@ -244,7 +302,9 @@ def test_entry_builds_airframe_10041_physics_from_parameters():
     assert params["MAV_TYPE"] == 1 and params["SIH_MASS"] == pytest.approx(0.3)
     model = SIHSIM_AIRPLANE.create(params)
     assert isinstance(model, FixedWing) and model.hover_thrust is None
-    assert model.config.inertia[0][2] == pytest.approx(0.00046) and model.config.thrust_max_n == 6.0
+    assert model.config.inertia[0][2] == pytest.approx(0.00046)
+    assert model.config.thruster.rpm_max == 13000.0 and model.config.thruster.diameter_inch == 8.0
+    assert params["FW_T_CLMB_MAX"] == 8.0 and "SIH_T_MAX" not in SIHSIM_AIRPLANE.param_defaults
     params.set("SIH_MASS", 0.6)
     model.apply_params(params)
     assert model.config.mass_kg == pytest.approx(0.6)
