@@ -75,7 +75,7 @@ class RealTimeClock:
     WINDOW = 256
     EVERY = 64
 
-    def __init__(self, speed: float = 1.0, spin_us: int | None = None, late_us: int = 30,
+    def __init__(self, speed: float = 1.0, spin_us: int | None = None, late_us: int = 20,
                  spin_budget_us: int = 25, limit_us: int = 100) -> None:
         if not speed > 0:
             raise ValueError(f"speed must be > 0, not {speed}")

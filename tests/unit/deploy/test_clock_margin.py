@@ -11,7 +11,7 @@ def test_accurate_sleeps_need_no_spinning():
     c = RealTimeClock()
     assert c.adaptive and c.spin_ns == RealTimeClock.SPIN_MAX_US * 1000
     for _ in range(256):
-        c._record(25_000)                                # every sleep within late_us (30 µs)
+        c._record(20_000)                                # every sleep within late_us (20 µs)
     assert c.spin_ns == 0
 
 
