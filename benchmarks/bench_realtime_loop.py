@@ -27,6 +27,7 @@ frame of the same tick; the run checks that frame's mean motor value moved with 
     .venv/bin/python benchmarks/bench_realtime_loop.py [--seconds 20] [--spin-us 200] [--fifo]
     .venv/bin/python benchmarks/bench_realtime_loop.py --setpoint rates --seconds 20
     .venv/bin/python benchmarks/bench_realtime_loop.py --ab 3 --seconds 10 [--baseline DIR]
+    .venv/bin/python benchmarks/bench_realtime_loop.py --alternate --seconds 60 [--segment 2] [--fifo]
 
 ``--fifo`` tries SCHED_FIFO priority 50 (needs root or CAP_SYS_NICE) and falls back with a note.
 ``--spin-us N`` fixes the clock's spin margin (default: adaptive); ``--before`` runs the loop as
@@ -35,7 +36,9 @@ it was before issue 11 (200 µs fixed margin, default 50 µs timer slack, in-loo
 affects both alike) and prints each run and the medians; "before" is ``--before``, or, with
 ``--baseline DIR``, this script run on the code of another checkout (``git archive COMMIT | tar
 -x -C DIR``), which must have the same benchmark options' modules (any tree since issue 11).
-``FCU_EMU_TREE=DIR`` makes a single run import the code from DIR.
+``FCU_EMU_TREE=DIR`` makes a single run import the code from DIR. ``--alternate`` compares the
+clock's spin policies (:data:`SPIN_POLICIES`) inside one process instead, switching every
+``--segment`` s, which the machine's drift cannot bias.
 """
 
 from __future__ import annotations
@@ -234,6 +237,9 @@ def main() -> None:
                          "sim), no third link")
     ap.add_argument("--before", action="store_true", help="the loop as before issue 11")
     ap.add_argument("--ab", type=int, default=0, metavar="N", help="N before/after pairs")
+    ap.add_argument("--alternate", action="store_true",
+                    help="the clock's spin policies in turn on one running loop (see alternate())")
+    ap.add_argument("--segment", type=float, default=2.0, help="--alternate: seconds per policy and round")
     ap.add_argument("--baseline", type=Path, default=None, metavar="DIR",
                     help="--ab: the 'before' side is this script on the code in DIR")
     args = ap.parse_args()
@@ -291,6 +297,13 @@ def main() -> None:
     vehicle.scheduler.record_lateness = True
     warm = min(WARM_UP_S, args.seconds / 2)
     vehicle.run_for(warm)  # start-up, Offboard, arming: not measured
+    if args.alternate:
+        alternate(vehicle, clock, args)
+        vehicle.close()
+        if proc is not None:
+            stop.set()
+            proc.join(5)
+        return
     skip_ns = time.monotonic_ns()
     ticks0, over0, lat0 = stats.ticks, stats.overruns, len(stats.lateness_us)
     wall0, t0, thread0 = time.monotonic(), os.times(), time.thread_time()
@@ -343,6 +356,62 @@ def main() -> None:
     print(f"RESULT cpu={100 * cpu / wall:.2f} p99={pct(late, 99):.0f} p50={statistics.median(late):.0f} "
           f"max={max(late)} overruns={overruns} ticks={ticks} "
           f"sp_p50={lat.get('p50', float('nan')):.0f} sp_p99={lat.get('p99', float('nan')):.0f}")
+
+
+SPIN_POLICIES = {
+    "adaptive": "the default: adaptive margin, no spinning when the p99 target is out of reach",
+    "adaptive-nolimit": "adaptive margin spending its budget even then (the clock before this rule)",
+    "off": "no spinning: sleep to the deadline",
+    "fixed200": "a fixed 200 us margin (the clock before issue 11)",
+}
+
+
+def set_spin_policy(clock: RealTimeClock, name: str, limit_ns: int) -> None:
+    """Switch the running clock to one of :data:`SPIN_POLICIES` (``limit_ns``: the adaptive
+    policy's p99 limit)."""
+    clock.adaptive = name.startswith("adaptive")
+    clock.limit_ns = None if name == "adaptive-nolimit" else limit_ns
+    clock._late.clear()
+    clock._n = 0
+    clock.spin_ns = {"off": 0, "fixed200": 200_000}.get(name, RealTimeClock.SPIN_MAX_US * 1000)
+
+
+def alternate(vehicle, clock: RealTimeClock, args: argparse.Namespace) -> None:
+    """``--alternate``: the spin policies in turn on the running loop, ``--segment`` s each (after
+    0.5 s to settle the margin), the order rotating every round; per policy the medians of the
+    segments' process CPU (``os.times``) and lateness. One process, minutes apart at most: the
+    machine's drift (its co-load changes the loop's cost by a factor of two here) hits every
+    policy alike."""
+    names = list(SPIN_POLICIES)
+    stats = vehicle.scheduler.stats
+    rows: dict[str, list[tuple[float, int, int, int, float]]] = {n: [] for n in names}
+    measured = args.seconds - min(WARM_UP_S, args.seconds / 2)
+    rounds = max(1, int(measured / (len(names) * (args.segment + 0.5))))
+    limit_ns = clock.limit_ns
+    for r in range(rounds):
+        for name in names[r % len(names):] + names[:r % len(names)]:
+            set_spin_policy(clock, name, limit_ns)
+            vehicle.run_for(0.5)
+            lat0, over0 = len(stats.lateness_us), stats.overruns
+            w0, t0 = time.monotonic(), os.times()
+            vehicle.run_for(args.segment)
+            wall, t1 = time.monotonic() - w0, os.times()
+            late = stats.lateness_us[lat0:]
+            cpu = 100 * (t1.user - t0.user + t1.system - t0.system) / wall
+            rows[name].append((cpu, pct(late, 99), pct(late, 50), stats.overruns - over0,
+                               clock.spin_ns / 1000))
+    policy = os.sched_getscheduler(0)
+    sched = "SCHED_FIFO" if policy == os.SCHED_FIFO else f"SCHED_OTHER nice {os.nice(0)}"
+    print(f"spin policies alternating in one process, {rounds} rounds of {args.segment:g} s each, {sched}, "
+          f"{args.setpoint} setpoints; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs:")
+    for name, vals in rows.items():
+        cpus = [v[0] for v in vals]
+        margins = ", ".join(f"{v[4]:.0f}" for v in vals)
+        print(f"  {name:17s} CPU {statistics.median(cpus):5.2f} % of one core (min {min(cpus):.2f}, max "
+              f"{max(cpus):.2f}); lateness p99 {statistics.median(v[1] for v in vals):.0f} us, p50 "
+              f"{statistics.median(v[2] for v in vals):.0f} us; overruns {sum(v[3] for v in vals)}; "
+              f"margin at the end of each segment {margins} us  ({SPIN_POLICIES[name]})")
+        print(f"ALT {name} cpu={statistics.median(cpus):.2f} p99={statistics.median(v[1] for v in vals):.0f}")
 
 
 def ab(args: argparse.Namespace) -> None:
