@@ -4,8 +4,8 @@ and airspeed within 2 m/s of the TECS targets in cruise; and the Offboard page's
 type_mask setpoints (292 glide, 4096 takeoff, 8192 land, 12288 loiter, 16384 idle) executed and
 reported in doc-strict mode, plain ignore bits in firmware mode.
 
-FW_AIRSPD_TRIM is 11 m/s here: this SIH airplane needs more than full throttle for PX4's default
-15 m/s (see hil.dynamics.fixedwing), so TECS could not hold the trim airspeed in level flight."""
+PX4's default airspeeds (FW_AIRSPD_TRIM 15 m/s): airframe 10041's propeller of PX4 main (PR #28362,
+see hil.dynamics.fixedwing) holds the trim airspeed level at about 0.64 throttle."""
 
 from __future__ import annotations
 
@@ -29,12 +29,11 @@ from tests.scenario.harness import Scenario
 MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_LAND = 22, 21
 MAIN_OFFBOARD = 6
 MASK_GLIDE, MASK_TAKEOFF, MASK_LAND, MASK_LOITER, MASK_IDLE = 292, 4096, 8192, 12288, 16384
-TRIM = 11.0
 CRUISE_ALT = 50.0
 
 
 def airplane(strict: int = 0) -> Scenario:
-    return Scenario(VehicleConfig(airframe=10041, params={"FW_AIRSPD_TRIM": TRIM, "EMU_DOC_STRICT": strict}))
+    return Scenario(VehicleConfig(airframe=10041, params={"EMU_DOC_STRICT": strict}))
 
 
 def home_alt(s: Scenario) -> float:
@@ -130,7 +129,9 @@ def test_offboard_position_setpoint_is_flown_through_in_a_flower_pattern():
                  until=lambda: dist.append(math.hypot(s.pos.x - target[0], s.pos.y - target[1])) and False)
         arrived = next(i for i, d in enumerate(dist) if d < 30.0)
         after = dist[arrived:]
-        overflights = sum(1 for a, b in zip(after, after[1:], strict=False) if b < 8.0 <= a)
+        # passes over the point: closer than the tightest turn at the trim airspeed (15 m/s at
+        # FW_R_LIM 50°: v²/(g·tan φ) ≈ 19 m), which bounds how near each petal comes back
+        overflights = sum(1 for a, b in zip(after, after[1:], strict=False) if b < 15.0 <= a)
         assert overflights >= 3, overflights
         assert max(after) < 40.0 and max(after[len(after) // 2:]) > 15.0  # petals, no settling
         assert s.vehicle.position_control.position_sp_type == SETPOINT_TYPE_POSITION
