@@ -36,7 +36,10 @@ it was before issue 11 (200 µs fixed margin, default 50 µs timer slack, in-loo
 affects both alike) and prints each run and the medians; "before" is ``--before``, or, with
 ``--baseline DIR``, this script run on the code of another checkout (``git archive COMMIT | tar
 -x -C DIR``), which must have the same benchmark options' modules (any tree since issue 11).
-``FCU_EMU_TREE=DIR`` makes a single run import the code from DIR. ``--alternate`` compares the
+``FCU_EMU_TREE=DIR`` makes a single run import the code from DIR. ``--python EXE`` runs the
+"before" side on another interpreter (same code unless ``--baseline`` too): the CPython build
+matters here, e.g. Debian's ``/usr/bin/python3.11`` against a pyenv build without PGO/LTO.
+``--alternate`` compares the
 clock's spin policies (:data:`SPIN_POLICIES`) inside one process instead, switching every
 ``--segment`` s, which the machine's drift cannot bias.
 """
@@ -52,6 +55,7 @@ import socket
 import statistics
 import subprocess
 import sys
+import sysconfig
 import threading
 import time
 from array import array
@@ -237,6 +241,9 @@ def main() -> None:
                          "sim), no third link")
     ap.add_argument("--before", action="store_true", help="the loop as before issue 11")
     ap.add_argument("--ab", type=int, default=0, metavar="N", help="N before/after pairs")
+    ap.add_argument("--python", type=Path, default=None, metavar="EXE",
+                    help="--ab: the 'before' side runs this interpreter (a CPython of the same minor "
+                         "version: it imports this one's site-packages), e.g. the distribution's python3")
     ap.add_argument("--alternate", action="store_true",
                     help="the clock's spin policies in turn on one running loop (see alternate())")
     ap.add_argument("--segment", type=float, default=2.0, help="--alternate: seconds per policy and round")
@@ -341,7 +348,8 @@ def main() -> None:
     print(f"  tick rate {rate:.1f} Hz (target 400; error {100 * (rate - 400) / 400:+.2f} %)")
     print(f"  lateness p50 {statistics.median(late):.0f} us, p99 {pct(late, 99):.0f} us, "
           f"p99.9 {pct(late, 99.9):.0f} us, max {max(late)} us; overruns {overruns} of {ticks} ticks")
-    print(f"  CPU {100 * cpu / wall:.1f} % of one core (user {100 * user / wall:.1f} %, system "
+    print(f"  CPU {100 * cpu / wall:.1f} % of one core, {1e6 * cpu / ticks:.0f} us per tick run (user "
+          f"{100 * user / wall:.1f} %, system "
           f"{100 * system / wall:.1f} %; loop thread {100 * thread / wall:.1f} %); context switches "
           f"{(ru1.ru_nvcsw - ru0.ru_nvcsw) / wall:.0f}/s voluntary, "
           f"{(ru1.ru_nivcsw - ru0.ru_nivcsw) / wall:.0f}/s preempted")
@@ -353,7 +361,8 @@ def main() -> None:
               f"{lat['rx_p50'] / 1e3:.2f} / p99 {lat['rx_p99'] / 1e3:.2f} ms, handled -> frame p50 "
               f"{lat['tick_p50'] / 1e3:.2f} / p99 {lat['tick_p99'] / 1e3:.2f} ms){carried}")
     print(f"  armed {armed}, z = {z:.2f} m")
-    print(f"RESULT cpu={100 * cpu / wall:.2f} p99={pct(late, 99):.0f} p50={statistics.median(late):.0f} "
+    print(f"RESULT cpu={100 * cpu / wall:.2f} cpu_tick={1e6 * cpu / ticks:.1f} p99={pct(late, 99):.0f} "
+          f"p50={statistics.median(late):.0f} "
           f"max={max(late)} overruns={overruns} ticks={ticks} "
           f"sp_p50={lat.get('p50', float('nan')):.0f} sp_p99={lat.get('p99', float('nan')):.0f}")
 
@@ -417,7 +426,7 @@ def alternate(vehicle, clock: RealTimeClock, args: argparse.Namespace) -> None:
 def ab(args: argparse.Namespace) -> None:
     """Alternate before/after runs in fresh processes; print every run and the medians."""
     runs: dict[str, list[dict[str, float]]] = {"before": [], "after": []}
-    keys = ("cpu", "p50", "p99", "max", "overruns", "sp_p50", "sp_p99")
+    keys = ("cpu", "cpu_tick", "p50", "p99", "max", "overruns", "sp_p50", "sp_p99")
     for i in range(args.ab):
         for name in ("before", "after") if i % 2 == 0 else ("after", "before"):
             cmd = [sys.executable, __file__, "--seconds", str(args.seconds), "--instance", str(args.instance),
@@ -425,9 +434,13 @@ def ab(args: argparse.Namespace) -> None:
             env = dict(os.environ)
             env.pop("FCU_EMU_TREE", None)
             if name == "before":
+                if args.python is not None:
+                    cmd[0] = str(args.python)
+                    site = sysconfig.get_paths()["purelib"]
+                    env["PYTHONPATH"] = os.pathsep.join(filter(None, (site, env.get("PYTHONPATH"))))
                 if args.baseline is not None:
                     env["FCU_EMU_TREE"] = str(args.baseline.resolve())
-                else:
+                elif args.python is None:
                     cmd.append("--before")
             if args.fifo:
                 cmd.append("--fifo")
@@ -438,19 +451,22 @@ def ab(args: argparse.Namespace) -> None:
             vals = {k: float(v) for k, v in (kv.split("=") for kv in line.split()[1:])}
             runs[name].append(vals)
             nan = float("nan")
-            print(f"  {name:6s} run {i + 1}: CPU {vals.get('cpu', nan):5.1f} %  lateness p50 "
+            print(f"  {name:6s} run {i + 1}: CPU {vals.get('cpu', nan):5.1f} % "
+                  f"({vals.get('cpu_tick', nan):3.0f} us/tick)  lateness p50 "
                   f"{vals.get('p50', nan):4.0f} p99 {vals.get('p99', nan):5.0f} "
                   f"max {vals.get('max', nan):6.0f} us  "
                   f"overruns {vals.get('overruns', nan):.0f}/{vals.get('ticks', nan):.0f}  setpoint->frame "
                   f"p50 {vals.get('sp_p50', nan) / 1e3:.2f} p99 {vals.get('sp_p99', nan) / 1e3:.2f} ms  "
                   f"load {os.getloadavg()[0]:.2f}", flush=True)
-    label = {"before": f"before ({args.baseline or '--before'})", "after": "after"}
+    before = " ".join(str(x) for x in (args.python, args.baseline) if x is not None) or "--before"
+    label = {"before": f"before ({before})", "after": f"after ({sys.executable})"}
     for name, vals in runs.items():
         good = [v for v in vals if "cpu" in v]
         if good:
             med = {k: statistics.median(v.get(k, float("nan")) for v in good) for k in keys}
             print(f"{label[name]} median of {len(good)} runs of {args.seconds:g} s: CPU {med['cpu']:.1f} % "
-                  f"of one core, lateness p50 {med['p50']:.0f} / p99 {med['p99']:.0f} / max "
+                  f"of one core ({med['cpu_tick']:.0f} us per tick run), lateness p50 {med['p50']:.0f} / p99 "
+                  f"{med['p99']:.0f} / max "
                   f"{med['max']:.0f} us, "
                   f"overruns {med['overruns']:.0f}, setpoint->frame p50 {med['sp_p50'] / 1e3:.2f} / p99 "
                   f"{med['sp_p99'] / 1e3:.2f} ms")
