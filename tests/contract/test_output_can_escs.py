@@ -47,7 +47,7 @@ def pty_pair(tmp_path):
 def test_four_escs_in_another_process(pty_pair, tmp_path):
     ours, theirs = pty_pair
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    esc = subprocess.Popen([sys.executable, str(ROOT / "tests/contract/fake_escs.py"), "slcan", theirs, "20"],
+    esc = subprocess.Popen([sys.executable, str(ROOT / "tests/contract/fake_escs.py"), "slcan", theirs, "90"],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
     try:
         assert esc.stdout is not None
@@ -57,12 +57,15 @@ def test_four_escs_in_another_process(pty_pair, tmp_path):
             p.set(f"UAVCAN_EC_FUNC{i}", 100 + i)
         bus = Bus()
         drv = open_output(f"dronecan+slcan://{ours}?arm=1&sleep_after_open=0", params=p)
+        now = 0
+        # the loop's time is this test's ``now``: a loaded machine slowing the loop is not a stall,
+        # so the watchdog does not stream zeros (whose replies a starved reader would never catch up)
+        drv.use_clock(lambda: now * 1e-6)
         mod = OutputModule(bus, p, [drv])
         motors = (0.1, 0.2, 0.3, 0.4) + (NAN,) * 8
         want_cmd = [820, 1639, 2458, 3277]  # round(1 + 8190·u)
-        now = 0
         st = None
-        deadline = time.monotonic() + 15.0
+        deadline = time.monotonic() + 60.0  # a hang guard only: idle it takes about 1 s
         while time.monotonic() < deadline:
             bus.publish(actuator_motors, ActuatorMotors(now, control=motors))
             bus.publish(actuator_armed, ActuatorArmed(now, armed=True))
