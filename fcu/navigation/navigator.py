@@ -498,6 +498,3 @@ class Navigator:
             self._update_mode(nav_state, ctx)
         self._publish(now_us)
         self._publish_result(now_us)
-
-
-__all__ = ["Navigator", "SETPOINT_TYPE_IDLE", "REPOSITION_TIMEOUT_US"]
