@@ -137,7 +137,9 @@ def test_lockstep_raw_command_matches_px4_scaling():
             bus.publish(actuator_motors, ActuatorMotors(now_us, control=u + (NAN,) * 8))
             bus.publish(actuator_armed, ActuatorArmed(now_us, armed=now_us >= 100_000))
 
-    sched = Scheduler(LockstepClock(), 400.0)
+    clock = LockstepClock()
+    drv.use_clock(lambda: clock.now_us() * 1e-6)  # lockstep: a slow machine is not a stall (hil/runner.py)
+    sched = Scheduler(clock, 400.0)
     sched.add(Sweep())
     sched.add(OutputModule(bus, p, [drv]))
     dec = TransferDecoder()
