@@ -23,6 +23,8 @@ MAIN_OFFBOARD = 6
 ATT_IGNORE_BODY_RATES = 0b111
 LAUNCH_SPEED_M_S = 12.0
 LAUNCH_ALT_M = 100.0
+LAUNCH_THROTTLE = 0.45
+"""Level trim at LAUNCH_SPEED_M_S with 10041's propeller (PX4 main): a launch that does not surge."""
 
 BASE_PARAMS = {
     "CA_ROTOR0_PX": 0.0, "CA_ROTOR0_PY": 0.0,  # PX4's defaults: the pusher on the centreline
@@ -46,8 +48,9 @@ def joy(s: Scenario, roll: float = 0.0, pitch: float = 0.0, throttle: float = 0.
 
 
 def launch(s: Scenario) -> None:
-    """Level at LAUNCH_ALT_M, LAUNCH_SPEED_M_S northwards, throttle at 60 %."""
-    s.vehicle.model.set_state((0.0, 0.0, -LAUNCH_ALT_M), (LAUNCH_SPEED_M_S, 0.0, 0.0), throttle=0.6)
+    """Level at LAUNCH_ALT_M, LAUNCH_SPEED_M_S northwards, throttle at LAUNCH_THROTTLE."""
+    s.vehicle.model.set_state((0.0, 0.0, -LAUNCH_ALT_M), (LAUNCH_SPEED_M_S, 0.0, 0.0),
+                              throttle=LAUNCH_THROTTLE)
 
 
 def stabilized_in_flight(s: Scenario) -> None:
@@ -95,8 +98,10 @@ def truth_airplane():
 def test_stabilized_holds_wings_level_after_launch(sensors_airplane):
     s = sensors_airplane
     stabilized_in_flight(s)
-    s.stream(lambda: joy(s), 5.0, rate_hz=10)  # launch transient
-    log = record(s, 15.0, lambda: joy(s))
+    # launch transient: the rate integrators take ~15 s to trim the ailerons against the
+    # propeller torque and the rudder against its adverse yaw, the fusion follows
+    s.stream(lambda: joy(s, throttle=LAUNCH_THROTTLE), 20.0, rate_hz=10)
+    log = record(s, 15.0, lambda: joy(s, throttle=LAUNCH_THROTTLE))
     assert max(abs(r[1]) for r in log) < 1.5, "true roll"
     assert max(abs(r[4]) for r in log) < 1.0, "estimated roll"
     assert max(abs(r[5]) for r in log) < 2.0, "estimated pitch"
