@@ -37,6 +37,14 @@ from tests.processes import popen
 
 pytestmark = pytest.mark.e2e
 ROOT = Path(__file__).resolve().parents[2]
+STALL_S = 120.0
+"""Hang guard (wall s): the simulated time stopped (or never started) for this long. Every other
+deadline of the flight is in simulated time: in lockstep a loaded machine slows the simulator
+and the emulator together, and a deadline in wall time would fail a flight that is only slow."""
+SIM_TIMEOUT_S = 30.0
+"""The bridge's ``timeout`` (wall s without HIL_SENSOR before the simulator counts as lost): a
+Python simulator stepping scipy's solver on a loaded machine can be silent for over a second
+(the default) between two steps. Loss detection itself: tests/scenario/test_hil_bridge*.py."""
 
 ROTORPY_SIM = r"""
 import sys
@@ -199,9 +207,12 @@ class Gcs:
         p = list(params) + [math.nan] * (7 - len(params))
         self.send(self.mav.command_long_encode(1, 1, cmd, 0, *p))
 
-    def wait(self, what: str, predicate, timeout: float, procs=(), outputs=()) -> None:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
+    def wait(self, what: str, predicate, timeout_s: float, procs=(), outputs=()) -> None:
+        """Poll until ``predicate()``; fail after ``timeout_s`` of the emulator's (simulated)
+        time, or when that time has not moved for :data:`STALL_S` wall seconds."""
+        start_s = math.nan
+        seen_s, moved_at = math.nan, time.monotonic()
+        while True:
             self.poll()
             for p in procs:
                 if p.poll() is not None:
@@ -209,9 +220,26 @@ class Gcs:
                     pytest.fail(f"a process exited ({p.returncode}) while waiting for {what}:\n{tails}")
             if predicate():
                 return
+            now_s = self.sim_s
+            if now_s != seen_s and not math.isnan(now_s):
+                seen_s, moved_at = now_s, time.monotonic()
+                if math.isnan(start_s):
+                    start_s = now_s
+            if now_s - start_s > timeout_s:
+                why = f"{timeout_s:g} s of simulated time"
+                break
+            if time.monotonic() - moved_at > STALL_S:
+                why = f"simulated time stopped at {seen_s:.3f} s for {STALL_S:g} s wall"
+                break
         ext = self.latest.get("EXTENDED_SYS_STATE")
-        pytest.fail(f"timed out waiting for {what}: up {self.up_m:.3f} m, armed {self.armed}, landed_state "
-                    f"{getattr(ext, 'landed_state', None)}; last texts: {self.texts[-8:]}")
+        pytest.fail(f"timed out waiting for {what} ({why}): up {self.up_m:.3f} m, armed {self.armed}, "
+                    f"landed_state {getattr(ext, 'landed_state', None)}; last texts: {self.texts[-8:]}")
+
+    @property
+    def sim_s(self) -> float:
+        """The emulator's time (LOCAL_POSITION_NED.time_boot_ms; in lockstep the simulator's), s."""
+        lp = self.latest.get("LOCAL_POSITION_NED")
+        return lp.time_boot_ms / 1000.0 if lp is not None else math.nan
 
     @property
     def armed(self) -> bool:
@@ -246,13 +274,14 @@ def fly_takeoff_hover_land(sim_script: str, sim_args: list[str], estimation: str
     threading.Thread(target=lambda: rp_lines.extend(iter(rotorpy.stdout.readline, "")), daemon=True).start()
     emu = None
     try:
-        end = time.monotonic() + 60
+        end = time.monotonic() + STALL_S
         while not any("listening" in line for line in rp_lines):
             assert rotorpy.poll() is None and time.monotonic() < end, f"RotorPy did not start: {rp_lines}"
             time.sleep(0.05)
         time.sleep(0.3)  # pymavlink's tcpin binds inside the constructor
         emu = popen([sys.executable, "-m", "hil", "sim", "--airframe", "10040", "--no-sitl-links",
-                     "--simulator", f"tcp://127.0.0.1:{sim_port}", "--log-dir", str(log_dir),
+                     "--simulator", f"tcp://127.0.0.1:{sim_port}?timeout={SIM_TIMEOUT_S:g}",
+                     "--log-dir", str(log_dir),
                      "--mavlink", f"udp://127.0.0.1:0?remote=127.0.0.1:{gcs.port}",
                      "--param", "THR_MDL_FAC=1", "--param", "MPC_THR_HOVER=0.49",
                      "--param", "MIS_TAKEOFF_ALT=3", "--param", "COM_DISARM_LAND=-1"],
@@ -262,23 +291,24 @@ def fly_takeoff_hover_land(sim_script: str, sim_args: list[str], estimation: str
         procs, outs = (rotorpy, emu), (emu_lines, rp_lines)
         t_start = time.monotonic()
         gcs.wait("the emulator's telemetry", lambda: "LOCAL_POSITION_NED" in gcs.latest, 60, procs, outs)
-        deadline = time.monotonic() + 60
+        t_arm = gcs.sim_s
         while not gcs.armed:  # arming is refused until the estimate has settled
-            assert time.monotonic() < deadline, f"could not arm: {gcs.texts[-8:]}"
+            assert gcs.sim_s - t_arm < 60, f"could not arm in 60 s of simulated time: {gcs.texts[-8:]}"
             gcs.command(400, 1.0)
-            t_cmd = time.monotonic()
-            while time.monotonic() - t_cmd < 0.5 and not gcs.armed:
-                gcs.poll()
+            t_cmd = gcs.sim_s
+            gcs.wait("an answer to arming", lambda c=t_cmd: gcs.armed or gcs.sim_s - c >= 0.5, 5, procs, outs)
         assert any(estimation in line for line in emu_lines), emu_lines
         gcs.command(22, math.nan, 0, 0, math.nan, math.nan, math.nan, math.nan)
-        gcs.wait("3 m", lambda: gcs.up_m > 2.8, 120, procs, outs)
-        # hover: RotorPy's own altitude and the emulator's agree, and it holds 3 m
+        gcs.wait("3 m", lambda: gcs.up_m > 2.8, 60, procs, outs)
+        # hover (6 s of simulated time): RotorPy's own altitude and the emulator's agree, it holds 3 m
         hover: list[tuple[float, float]] = []
-        t_hover = time.monotonic()
-        while time.monotonic() - t_hover < 6.0:
-            gcs.poll()
+        t_hover = gcs.sim_s
+
+        def sample() -> bool:
             hover.append((gcs.up_m, rotorpy_up(rp_lines)[1]))
             time.sleep(0.05)
+            return gcs.sim_s - t_hover >= 6.0
+        gcs.wait("6 s of hover", sample, 10, procs, outs)
         settled = hover[len(hover) // 2:]
         emu_up = [e for e, _ in settled]
         assert all(2.5 < e < 3.5 for e in emu_up), emu_up
@@ -288,7 +318,7 @@ def fly_takeoff_hover_land(sim_script: str, sim_args: list[str], estimation: str
               f"at t={t_rp:.2f} s, {time.monotonic() - t_start:.1f} s wall since start")
         gcs.command(21)  # MAV_CMD_NAV_LAND
         gcs.wait("landing", lambda: gcs.up_m < 0.3 and
-                 getattr(gcs.latest.get("EXTENDED_SYS_STATE"), "landed_state", 0) == 1, 120, procs, outs)
+                 getattr(gcs.latest.get("EXTENDED_SYS_STATE"), "landed_state", 0) == 1, 60, procs, outs)
         assert abs(rotorpy_up(rp_lines)[1]) < 0.15
         gcs.command(400, 0.0)
         gcs.wait("disarm", lambda: not gcs.armed, 20, procs, outs)
