@@ -22,7 +22,7 @@ LOITER_RAD = 80.0
 
 
 def airplane(**params: float) -> Scenario:
-    s = Scenario(VehicleConfig(airframe=10041, params={"FW_AIRSPD_TRIM": 11.0, **params}))
+    s = Scenario(VehicleConfig(airframe=10041, params=params))
     s.heartbeat_period_s = 1.0
     s.run(3.0)
     return s
