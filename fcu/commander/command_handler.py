@@ -18,7 +18,7 @@ from typing import Protocol
 
 from fcu.commander.arm_state import TransitionResult
 from fcu.msg.commands import Severity, VehicleCmdResult, VehicleCommand, VehicleCommandAck
-from fcu.msg.status import ArmDisarmReason, NavState
+from fcu.msg.status import VEHICLE_TYPE_FIXED_WING, ArmDisarmReason, NavState
 
 CMD_NAV_RETURN_TO_LAUNCH = 20
 CMD_NAV_LAND = 21
@@ -133,6 +133,8 @@ class CommandTarget(Protocol):
 
     system_id: int
     component_id: int
+    vehicle_type: int
+    """VEHICLE_TYPE_* (fcu.msg.status) of the airframe's MAV_TYPE."""
 
     @property
     def armed(self) -> bool: ...
@@ -282,8 +284,11 @@ class CommandHandler:
         return self._mode_change(now_us, NavState.AUTO_LOITER)
 
     def _orbit(self, now_us: int, cmd: VehicleCommand) -> VehicleCmdResult:
-        """PX4 switches to the Orbit mode and lets its flight task take the parameters; that task
-        is not built here, so the switch is refused as a mode that cannot run."""
+        """PX4 switches a multicopter to the Orbit mode, whose flight task takes the parameters,
+        and a fixed wing to Hold, whose loiter the navigator moves to the orbit's centre and
+        radius (PX4's commander: a fixed wing's orbit is its loiter)."""
+        if self._t.vehicle_type == VEHICLE_TYPE_FIXED_WING:
+            return self._mode_change(now_us, NavState.AUTO_LOITER)
         return self._mode_change(now_us, NavState.ORBIT)
 
     def _termination(self, now_us: int, cmd: VehicleCommand) -> VehicleCmdResult:

@@ -117,3 +117,28 @@ def test_c_casts():
     assert c_lround_int(0.5, 8) == 1 and c_lround_int(-0.5, 8) == -1 and c_lround_int(257.0, 8) == 1
     assert c_lround_int(21196.0, 32) == 21196
     assert c_u8(6.9) == 6 and c_u8(math.nan) == 0 and c_u8(262.0) == 6
+
+
+def test_orbit_is_the_orbit_mode_for_a_multicopter_and_hold_for_a_fixed_wing(make_rig):
+    """PX4's commander: DO_ORBIT switches a multicopter to Orbit; a fixed wing's orbit is its
+    loiter, so it goes to Hold (the navigator moves the loiter to the orbit's centre)."""
+    mc = make_rig()
+    assert mc.arm() == ACCEPTED
+    assert mc.command(34, 20.0, 2.0) == ACCEPTED
+    mc.step()
+    assert mc.status.nav_state == NavState.ORBIT
+    from fcu import system_params
+    from fcu.commander import params as commander_params
+    from fcu.mavlink import params as mavlink_params
+    from fcu.params import Parameters
+    from tests.unit.commander.conftest import Rig
+
+    params = Parameters([*commander_params.PARAMS, *system_params.PARAMS, *mavlink_params.PARAMS])
+    params.set("MAV_TYPE", 1)
+    fw = Rig(params)
+    fw.set_landed(True)
+    fw.run_s(0.5)
+    assert fw.arm() == ACCEPTED
+    assert fw.command(34, 150.0, 15.0) == ACCEPTED
+    fw.step()
+    assert fw.status.nav_state == NavState.AUTO_LOITER
