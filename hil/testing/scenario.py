@@ -62,6 +62,7 @@ class Client:
         self.mav = (dialect or mavlink2).MAVLink(None, srcSystem=sysid, srcComponent=compid)
         self.mav.robust_parsing = True
         self.inbox: list = []
+        self._by_type: dict[str, list] = {}
 
     def send(self, msg) -> None:
         self.sock.sendto(msg.pack(self.mav), self.target)
@@ -79,11 +80,15 @@ class Client:
                 break
             out.extend(m for m in (self.mav.parse_buffer(data) or []) if m.get_type() != "BAD_DATA")
         self.inbox.extend(out)
+        for m in out:
+            self._by_type.setdefault(m.get_type(), []).append(m)
         return out
 
     def of_type(self, mtype: str) -> list:
+        """Every message of ``mtype`` received so far, oldest first (indexed by type: cheap
+        enough for an ``until`` predicate evaluated every tick of a long flight)."""
         self.poll()
-        return [m for m in self.inbox if m.get_type() == mtype]
+        return list(self._by_type.get(mtype, ()))
 
     def close(self) -> None:
         self.sock.close()
