@@ -55,6 +55,10 @@ def instances_needed(argv: list[str]) -> int:
     """How many consecutive SITL instances the command's vehicles use."""
     if "--count" in argv:
         return int(argv[argv.index("--count") + 1])
+    if argv[0].endswith("bench_lockstep.py"):  # one run (BENCH_QUICK) per airframe / estimator
+        if "--airframes" in argv:
+            return len(argv[argv.index("--airframes") + 1].split(","))
+        return 2 if "--compare-sensors" in argv else 1
     return 2 if argv[0].endswith("bench_modules.py") else 1
 
 
