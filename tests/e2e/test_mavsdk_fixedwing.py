@@ -32,6 +32,7 @@ from mavsdk.asyncio.plugins.mission_raw import (  # noqa: E402
     MissionRawError,
     MissionRawResult,
 )
+from mavsdk.asyncio.plugins.offboard import Attitude, OffboardAsync  # noqa: E402
 from mavsdk.asyncio.plugins.telemetry import FlightMode, LandedState, TelemetryAsync  # noqa: E402
 
 pytestmark = pytest.mark.e2e
@@ -185,6 +186,42 @@ async def mission_with_landing(url: str) -> None:
         await first(telemetry.subscribe_armed(), lambda a: not a, 60)
     finally:
         sdk.destroy()
+
+
+async def offboard_attitude(url: str) -> None:
+    """After a takeoff, MAVSDK's Offboard attitude (SET_ATTITUDE_TARGET: roll, pitch, yaw,
+    thrust) banks the airplane to each commanded roll and back, as PX4's fw_att_control does;
+    the commanded yaw is not controlled (a fixed wing turns by banking)."""
+    sdk, system = await connect(url)
+    telemetry, action, offboard = TelemetryAsync(system), ActionAsync(system), OffboardAsync(system)
+    try:
+        await ready(telemetry)
+        await action.set_takeoff_altitude(TAKEOFF_ALT)
+        await action.arm()
+        await action.takeoff()
+        await first(telemetry.subscribe_flight_mode(), lambda m: m == FlightMode.HOLD, 120)
+        await offboard.set_attitude(Attitude(0.0, 3.0, 0.0, 0.65))
+        await offboard.start()
+        await first(telemetry.subscribe_flight_mode(), lambda m: m == FlightMode.OFFBOARD, 15)
+        for roll in (25.0, -25.0, 0.0):
+            await offboard.set_attitude(Attitude(roll, 3.0, 0.0, 0.65))
+            await first(telemetry.subscribe_attitude_euler(), lambda a, r=roll: abs(a.roll_deg - r) < 3.0, 20)
+            held = []
+            async for a in telemetry.subscribe_attitude_euler():  # it stays there
+                held.append(a.roll_deg)
+                if len(held) == 20:
+                    break
+            assert all(abs(r - roll) < 5.0 for r in held), (roll, held)
+        position = await first(telemetry.subscribe_position())
+        assert position.relative_altitude_m > 15.0, "lost height in Offboard attitude"
+        await offboard.stop()
+        await first(telemetry.subscribe_flight_mode(), lambda m: m == FlightMode.HOLD, 15)
+    finally:
+        sdk.destroy()
+
+
+def test_mavsdk_fixedwing_offboard_attitude(airplane):
+    asyncio.run(asyncio.wait_for(offboard_attitude(airplane), 300))
 
 
 def test_mavsdk_fixedwing_takeoff_and_goto(airplane):
