@@ -63,6 +63,7 @@ from fcu.navigation.mission_feasibility import (
     POSITION_COMMANDS,
     item_amsl,
 )
+from fcu.navigation.mission_jumps import MAX_JUMP_ITERATION, resolve_jumps
 from fcu.navigation.nav_setpoints import (
     NavContext,
     acceptance,
@@ -74,9 +75,6 @@ from fcu.navigation.nav_setpoints import (
     passed,
     setpoint,
 )
-
-MAX_JUMP_ITERATION = 10
-"""PX4 ``MissionBase::MAX_JUMP_ITERATION``."""
 
 _LOITERS = (CMD_NAV_LOITER_UNLIM, CMD_NAV_LOITER_TIME, CMD_NAV_LOITER_TO_ALT)
 
@@ -195,24 +193,6 @@ class NavMission:
         return self._advance(ctx, cur)
 
     # --- items ---------------------------------------------------------------------------
-    def _resolve(self, idx: int) -> int | None:
-        """The next item from ``idx`` on with DO_JUMPs executed (None: the mission ends)."""
-        for _ in range(MAX_JUMP_ITERATION):
-            if not 0 <= idx < len(self.items):
-                return None
-            it = self.items[idx]
-            if it.nav_cmd != CMD_DO_JUMP:
-                return idx
-            target = it.do_jump_mission_index
-            if not 0 <= target < len(self.items):
-                return None
-            if self._jumps[idx] < it.do_jump_repeat_count:
-                self._jumps[idx] += 1
-                idx = target
-            else:
-                idx += 1
-        return idx if 0 <= idx < len(self.items) and self.items[idx].nav_cmd != CMD_DO_JUMP else None
-
     def _advance(self, ctx: NavContext, cur: PositionSetpoint):
         self.reached = self.current
         it = self.items[self.current]
@@ -225,7 +205,7 @@ class NavMission:
     def _enter(self, ctx: NavContext, idx: int, cur: PositionSetpoint):
         """Run the non-position items from ``idx`` on; the setpoints of the first position item."""
         for _ in range(len(self.items) + MAX_JUMP_ITERATION):
-            resolved = self._resolve(idx)
+            resolved = resolve_jumps(self.items, self._jumps, idx)
             if resolved is None:
                 return self._end(ctx, cur)
             self.current = resolved

@@ -36,7 +36,6 @@ from collections.abc import Sequence
 
 from fcu.geo import MapProjection
 from fcu.mission.items import (
-    CMD_DO_JUMP,
     CMD_NAV_LAND,
     CMD_NAV_LOITER_TIME,
     CMD_NAV_LOITER_UNLIM,
@@ -54,11 +53,9 @@ from fcu.navigation.mission_feasibility import (
     CMD_NAV_DELAY,
     POSITION_COMMANDS,
 )
+from fcu.navigation.mission_jumps import resolve_jumps
 from fcu.navigation.tasks.base import NAN, FlightTask, TaskState, approach, home_z
 from fcu.navigation.tasks.land import land_speed
-
-MAX_JUMP_ITERATION = 10
-"""PX4 ``MissionBase::MAX_JUMP_ITERATION``."""
 
 TAKEOFF, GOTO, HOLD, LAND, WAIT, END = "takeoff", "goto", "hold", "land", "wait", "end"
 
@@ -141,27 +138,9 @@ class AutoMission(FlightTask):
         return self._setpoint(now_us, dt, state)
 
     # --- items ---------------------------------------------------------------------------
-    def _resolve(self, idx: int) -> int | None:
-        """The next item to fly from ``idx`` on, DO_JUMPs executed (None: mission ends)."""
-        for _ in range(MAX_JUMP_ITERATION):
-            if not 0 <= idx < len(self.items):
-                return None
-            it = self.items[idx]
-            if it.nav_cmd != CMD_DO_JUMP:
-                return idx
-            target = it.do_jump_mission_index
-            if not 0 <= target < len(self.items):
-                return None
-            if self._jumps[idx] < it.do_jump_repeat_count:
-                self._jumps[idx] += 1
-                idx = target
-            else:
-                idx += 1
-        return idx if 0 <= idx < len(self.items) else None
-
     def _enter(self, idx: int, now_us: int, state: TaskState) -> None:
-        resolved = self._resolve(idx)
-        if resolved is None or self.items[resolved].nav_cmd == CMD_DO_JUMP:
+        resolved = resolve_jumps(self.items, self._jumps, idx)
+        if resolved is None:
             self._finish(state)
             return
         self.current = resolved

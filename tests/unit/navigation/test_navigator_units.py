@@ -18,7 +18,7 @@ from fcu.msg.commands import VehicleCommand
 from fcu.msg.mission import MissionResult
 from fcu.navigation.geofence import Geofence, inside_polygon
 from fcu.navigation.mission_feasibility import check_mission
-from fcu.navigation.tasks.mission import AutoMission
+from fcu.navigation.mission_jumps import resolve_jumps
 from fcu.navigation.tasks.orbit import sanitize
 
 HOME = (47.397742, 8.545594, 488.0)
@@ -69,15 +69,13 @@ def test_feasibility_checks_waypoints_against_the_geofence():
 
 
 def test_do_jump_resolution_counts_repeats_and_stops_at_bad_targets():
-    m = AutoMission()
-    m.load([pos_item(16), pos_item(16), jump(0, 2), pos_item(16)], 1, 0)
-    assert [m._resolve(2), m._resolve(2), m._resolve(2)] == [0, 0, 3]
-    m.load([jump(0, 3), pos_item(16)], 2, 0)
-    assert m._resolve(0) == 1  # a self-jump is used up, then skipped
-    m.load([jump(5, 1), pos_item(16)], 3, 0)
-    assert m._resolve(0) is None
-    m.load([jump(1, 100), jump(0, 100)], 4, 0)
-    assert m._resolve(0) in (0, 1)  # at most 10 jumps in a row, never an endless loop
+    items = [pos_item(16), pos_item(16), jump(0, 2), pos_item(16)]
+    jumps = [0] * len(items)
+    assert [resolve_jumps(items, jumps, 2) for _ in range(3)] == [0, 0, 3]
+    assert jumps == [0, 0, 2, 0]
+    assert resolve_jumps([jump(0, 3), pos_item(16)], [0, 0], 0) == 1  # a self-jump is used up, then skipped
+    assert resolve_jumps([jump(5, 1), pos_item(16)], [0, 0], 0) is None
+    assert resolve_jumps([jump(1, 100), jump(0, 100)], [0, 0], 0) is None  # at most 10 jumps in a row: ends
 
 
 def test_geofence_inclusion_exclusion_polygons_and_circles():
