@@ -39,13 +39,11 @@ import math
 from fcu.bus import Bus
 from fcu.geo import MapProjection
 from fcu.msg import topics as t
-from fcu.msg.commands import MavlinkLog, Severity, VehicleCmdResult, VehicleCommand, VehicleCommandAck
+from fcu.msg.commands import MavlinkLog, VehicleCmdResult, VehicleCommandAck
 from fcu.msg.estimate import VehicleLocalPosition
-from fcu.msg.mission import Mission, MissionResult
 from fcu.msg.offboard import TrajectorySetpoint, VehicleAttitudeSetpoint, VehicleRatesSetpoint
 from fcu.msg.status import NavState
-from fcu.navigation.geofence import Geofence
-from fcu.navigation.mission_feasibility import check_mission
+from fcu.navigation.mission_plan import MissionPlan, issue_command
 from fcu.navigation.tasks import (
     Acro,
     AutoLand,
@@ -109,14 +107,8 @@ class FlightModeManager:
         self._finished_sent = False
         self._pending_reposition: tuple[float, float, float, float] | None = None
         self._pending_orbit: tuple[float, ...] | None = None
-        self._mission_sub = bus.subscribe(t.mission)
+        self._plan = MissionPlan(bus)
         self._gpos = bus.subscribe(t.vehicle_global_position)
-        self._fence = Geofence()
-        self._plan: Mission | None = None
-        self._valid = False
-        self._instance = 0
-        self._feasibility_key: tuple = ()
-        self._result_key: tuple = ()
         self.cruise_override = math.nan
         """m/s from MAV_CMD_DO_CHANGE_SPEED (NaN = MPC_XY_CRUISE); cleared on a mode change."""
 
@@ -156,7 +148,7 @@ class FlightModeManager:
             elif c.command == CMD_MISSION_START and math.isfinite(c.param1) and c.param1 >= 0:
                 self.mission.set_current(int(c.param1))
             elif c.command == CMD_DO_SET_MISSION_CURRENT:
-                ok = self._valid and math.isfinite(c.param1) and c.param1 >= 0 and \
+                ok = self._plan.valid and math.isfinite(c.param1) and c.param1 >= 0 and \
                     self.mission.set_current(int(c.param1), reset_jumps=c.param2 > 0.5)
                 self._bus.publish(t.vehicle_command_ack, VehicleCommandAck(
                     c.timestamp_us, c.command,
@@ -166,59 +158,19 @@ class FlightModeManager:
 
     def _read_mission(self, now_us: int, state: TaskState) -> None:
         """New plans and current-item changes; feasibility when the plan, home or landed change."""
-        plan = self._mission_sub.get() if self._mission_sub.updated() else None
-        if plan is not None:
-            old = self._plan
-            self._plan = plan
-            if old is None or old.mission_id != plan.mission_id or old.count != plan.count:
-                self.mission.load(plan.items, plan.mission_id, plan.current_seq)
-                self._instance += 1
-                self._feasibility_key = ()
-            elif plan.current_seq != self.mission.current:
-                self.mission.set_current(plan.current_seq)
-        plan = self._plan
-        if plan is None:
-            return
+        self._plan.read(self.mission)
         home = state.home
         home_alt = home.alt if home is not None and home.valid_alt else math.nan
-        key = (plan.mission_id, plan.count, plan.geofence_id,
-               round(home_alt, 1) if math.isfinite(home_alt) else None, state.landed)
-        if key == self._feasibility_key:
-            return
-        first = not self._feasibility_key or self._feasibility_key[:3] != key[:3]
-        self._feasibility_key = key
-        fence = self._fence
-        fence.load(plan.fence)
         g = self._gpos.get()
         position = (g.lat, g.lon) if g is not None and g.lat_lon_valid else None
-        self._valid, texts = check_mission(plan.items, home_alt=home_alt, landed=state.landed,
-                                           position=position, param=self.param,
-                                           fence_check=None if fence.empty else
-                                           lambda lat, lon, alt: fence.inside(lat, lon))
-        if first and plan.count > 0:
-            for text in texts:
-                self._bus.publish(t.mavlink_log, MavlinkLog(now_us, text, Severity.CRITICAL))
+        self._plan.check(now_us, home_alt, state.landed, position, self.param)
 
     def _publish_result(self, now_us: int, task: FlightTask | None) -> None:
-        m, plan = self.mission, self._plan
-        finished = task is not None and task.finished
-        key = (finished, self._valid, self._instance, len(m.items), m.current, m.reached, m.mission_id,
-               m.started, m.complete)
-        if key == self._result_key:
-            return
-        self._result_key = key
-        self._bus.publish(t.mission_result, MissionResult(
-            timestamp_us=now_us, finished=finished, valid=self._valid and plan is not None and plan.count > 0,
-            instance_count=self._instance, seq_total=len(m.items), seq_current=m.current,
-            seq_reached=m.reached,
-            mission_id=m.mission_id, started=m.started, complete=m.complete))
+        self._plan.publish_result(now_us, self.mission, task is not None and task.finished)
 
     def _issue(self, now_us: int, command: int, params: tuple[float, ...]) -> None:
-        p = list(params) + [math.nan] * (7 - len(params))
-        sysid, compid = int(self.param("MAV_SYS_ID")), int(self.param("MAV_COMP_ID"))
-        self._bus.publish(t.vehicle_command, VehicleCommand(
-            now_us, command, *p, target_system=sysid, target_component=compid, source_system=sysid,
-            source_component=compid, from_external=False))
+        issue_command(self._bus, now_us, command, params, int(self.param("MAV_SYS_ID")),
+                      int(self.param("MAV_COMP_ID")))
 
     def _armed(self) -> bool:
         status = self._status.get()

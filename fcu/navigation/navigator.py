@@ -65,7 +65,6 @@ import math
 from fcu.bus import Bus
 from fcu.msg import topics as t
 from fcu.msg.commands import MavlinkLog, Severity, VehicleCmdResult, VehicleCommand, VehicleCommandAck
-from fcu.msg.mission import Mission, MissionResult
 from fcu.msg.position_setpoint import (
     NAN,
     SETPOINT_TYPE_IDLE,
@@ -77,8 +76,7 @@ from fcu.msg.position_setpoint import (
 )
 from fcu.msg.status import VEHICLE_TYPE_FIXED_WING, VEHICLE_TYPE_ROVER, NavState
 from fcu.navigation.fw_feasibility import check_fixed_wing_landing
-from fcu.navigation.geofence import Geofence
-from fcu.navigation.mission_feasibility import check_mission
+from fcu.navigation.mission_plan import MissionPlan, issue_command
 from fcu.navigation.nav_mission import NavMission, change_speed
 from fcu.navigation.nav_rtl import NavRtl
 from fcu.navigation.nav_setpoints import (
@@ -129,7 +127,7 @@ class Navigator:
         self._home = bus.subscribe(t.home_position)
         self._land = bus.subscribe(t.vehicle_land_detected)
         self._cmd = bus.subscribe(t.vehicle_command)
-        self._mission_sub = bus.subscribe(t.mission)
+        self._plan = MissionPlan(bus)
         self.mission = NavMission()
         self.rtl = NavRtl()
         self._rtl_mission: NavMission | None = None
@@ -143,12 +141,6 @@ class Navigator:
         self._finished = False
         self._reposition: tuple[int, int, tuple[float, ...]] | None = None
         self._rover_goal = False
-        self._plan: Mission | None = None
-        self._fence = Geofence()
-        self._valid = False
-        self._instance = 0
-        self._feasibility_key: tuple = ()
-        self._result_key: tuple = ()
         self.cruise_override = NAN
         """m/s from MAV_CMD_DO_CHANGE_SPEED (NaN = default); cleared on a mode change."""
         self.throttle_override = NAN
@@ -202,7 +194,7 @@ class Navigator:
             elif cmd == CMD_MISSION_START and math.isfinite(c.param1) and c.param1 >= 0:
                 self.mission.set_current(int(c.param1))
             elif cmd == CMD_DO_SET_MISSION_CURRENT:
-                ok = self._valid and math.isfinite(c.param1) and c.param1 >= 0 and \
+                ok = self._plan.valid and math.isfinite(c.param1) and c.param1 >= 0 and \
                     self.mission.set_current(int(c.param1), reset_jumps=c.param2 > 0.5)
                 self._ack(c, VehicleCmdResult.ACCEPTED if ok else VehicleCmdResult.DENIED)
 
@@ -215,38 +207,12 @@ class Navigator:
 
     def _read_mission(self, now_us: int, ctx: NavContext | None) -> None:
         """New plans and current-item changes; feasibility when the plan, home or landed change."""
-        plan = self._mission_sub.get() if self._mission_sub.updated() else None
-        if plan is not None:
-            old = self._plan
-            self._plan = plan
-            if old is None or old.mission_id != plan.mission_id or old.count != plan.count:
-                self.mission.load(plan.items, plan.mission_id, plan.current_seq)
-                self._instance += 1
-                self._feasibility_key = ()
-            elif plan.current_seq != self.mission.current:
-                self.mission.set_current(plan.current_seq)
-        plan = self._plan
-        if plan is None or ctx is None:
+        self._plan.read(self.mission)
+        if ctx is None:
             return
-        home_alt = ctx.home_alt
-        key = (plan.mission_id, plan.count, plan.geofence_id,
-               round(home_alt, 1) if math.isfinite(home_alt) else None, ctx.landed)
-        if key == self._feasibility_key:
-            return
-        first = not self._feasibility_key or self._feasibility_key[:3] != key[:3]
-        self._feasibility_key = key
-        fence = self._fence
-        fence.load(plan.fence)
-        self._valid, texts = check_mission(plan.items, home_alt=home_alt, landed=ctx.landed,
-                                           position=(ctx.lat, ctx.lon), param=self.param,
-                                           fence_check=None if fence.empty else
-                                           lambda lat, lon, alt: fence.inside(lat, lon))
-        if self._valid and ctx.fixed_wing:
-            self._valid, more = check_fixed_wing_landing(plan.items, home_alt, self.param)
-            texts += more
-        if first and plan.count > 0:
-            for text in texts:
-                self._log(now_us, text, Severity.CRITICAL)
+        extra = (lambda items: check_fixed_wing_landing(items, ctx.home_alt, self.param)) if ctx.fixed_wing \
+            else None
+        self._plan.check(now_us, ctx.home_alt, ctx.landed, (ctx.lat, ctx.lon), self.param, extra)
 
     # --- outputs -------------------------------------------------------------------------
     def _log(self, now_us: int, text: str, severity: int) -> None:
@@ -278,24 +244,11 @@ class Navigator:
         self._invalid_sent = not tr.current.valid
 
     def _publish_result(self, now_us: int) -> None:
-        m, plan = self.mission, self._plan
-        finished = self._finished
-        key = (finished, self._valid, self._instance, len(m.items), m.current, m.reached, m.mission_id,
-               m.started, m.complete)
-        if key == self._result_key:
-            return
-        self._result_key = key
-        self._bus.publish(t.mission_result, MissionResult(
-            timestamp_us=now_us, finished=finished, valid=self._valid and plan is not None and plan.count > 0,
-            instance_count=self._instance, seq_total=len(m.items), seq_current=m.current,
-            seq_reached=m.reached, mission_id=m.mission_id, started=m.started, complete=m.complete))
+        self._plan.publish_result(now_us, self.mission, self._finished)
 
     def _issue(self, now_us: int, command: int, params: tuple[float, ...]) -> None:
-        p = list(params) + [NAN] * (7 - len(params))
-        sysid, compid = int(self.param("MAV_SYS_ID")), int(self.param("MAV_COMP_ID"))
-        self._bus.publish(t.vehicle_command, VehicleCommand(
-            now_us, command, *p, target_system=sysid, target_component=compid, source_system=sysid,
-            source_component=compid, from_external=False))
+        issue_command(self._bus, now_us, command, params, int(self.param("MAV_SYS_ID")),
+                      int(self.param("MAV_COMP_ID")))
 
     # --- modes ---------------------------------------------------------------------------
     def _activate(self, nav_state: int, ctx: NavContext) -> None:
@@ -333,7 +286,7 @@ class Navigator:
         return home."""
         rtl_type = int(self.param("RTL_TYPE"))
         m = self.mission
-        entry = m.landing_entry() if self._valid and ctx.fixed_wing and rtl_type != 0 else None
+        entry = m.landing_entry() if self._plan.valid and ctx.fixed_wing and rtl_type != 0 else None
         if entry is None:
             return None
         if rtl_type == 3 and ctx.home_valid:
