@@ -20,6 +20,7 @@ clamps to its range and never produces a non-finite state from a finite dt.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Protocol, runtime_checkable
 
@@ -93,3 +94,25 @@ class VehicleModel(Protocol):
         level, heading ``yaw`` (rad), actuators stopped. A fresh model after the same reset and
         the same inputs must give the same state."""
         ...
+
+
+def finite_pose(position_ned: Vec3, yaw: float) -> Vec3:
+    """``position_ned`` (m NED) as a float tuple; ValueError if it or ``yaw`` (rad) is not finite
+    (the check every model's ``reset`` makes)."""
+    x, y, z = (float(v) for v in position_ned)
+    if not all(math.isfinite(v) for v in (x, y, z, yaw)):
+        raise ValueError(f"reset to a non-finite state {position_ned!r}, yaw {yaw!r}")
+    return (x, y, z)
+
+
+def yaw_quat(yaw: float) -> Quat:
+    """The level attitude with heading ``yaw`` rad (w, x, y, z; NED → FRD)."""
+    return (math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw))
+
+
+def rest_pose(position_ned: Vec3, yaw: float) -> tuple[Vec3, Quat, bool]:
+    """The pose of a model reset at rest: ``(position_ned, q, on_ground)`` with the position
+    lifted to the ground (z ≤ 0; z ≥ 0 means standing on the ground at z = 0), level, heading
+    ``yaw`` rad. ValueError for non-finite values (:func:`finite_pose`)."""
+    x, y, z = finite_pose(position_ned, yaw)
+    return (x, y, min(z, 0.0)), yaw_quat(yaw), z >= 0.0

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
 from fcu.params import Parameters
+from hil.dynamics.base import rest_pose
 from hil.dynamics.params import PARAMS as SIH_PARAMS
 
 GRAVITY = 9.80665
@@ -242,15 +243,8 @@ class Multicopter:
     def reset(self, position_ned: Vec3 = ZERO3, yaw: float = 0.0) -> None:
         """At rest at ``position_ned`` (m NED; z ≥ 0 means on the ground at z = 0), level,
         heading ``yaw`` rad, motors stopped. Raises ValueError for non-finite values."""
-        x, y, z = (float(v) for v in position_ned)
-        if not all(math.isfinite(v) for v in (x, y, z, yaw)):
-            raise ValueError(f"reset to a non-finite state {position_ned!r}, yaw {yaw!r}")
-        self.position_ned = (x, y, min(z, 0.0))
-        self.velocity_ned = ZERO3
-        self.accel_ned = ZERO3
-        self.rates_frd = ZERO3
-        self.q = (math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw))
-        self.on_ground = z >= 0.0
+        self.position_ned, self.q, self.on_ground = rest_pose(position_ned, yaw)
+        self.velocity_ned = self.accel_ned = self.rates_frd = ZERO3
         self._u = [0.0] * len(self._coef)
 
     def set_motor_outputs(self, outputs: Sequence[float]) -> None:

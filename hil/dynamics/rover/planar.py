@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 from fcu.msg._types import ZERO3, Quat, Vec3
 from fcu.params import Parameters
+from hil.dynamics.base import finite_pose, yaw_quat
 
 GRAVITY = 9.80665
 """m/s², standard gravity (PX4 CONSTANTS_ONE_G)."""
@@ -220,16 +221,14 @@ class PlanarRover:
     def reset(self, position_ned: Vec3 = ZERO3, yaw: float = 0.0) -> None:
         """At rest at (north, east) of ``position_ned`` on the ground (z = 0 whatever its z),
         level, heading ``yaw`` rad, actuators stopped. ValueError for non-finite values."""
-        x, y, z = (float(v) for v in position_ned)
-        if not all(math.isfinite(v) for v in (x, y, z, yaw)):
-            raise ValueError(f"reset to a non-finite state {position_ned!r}, yaw {yaw!r}")
+        x, y, _ = finite_pose(position_ned, yaw)
         self._psi = math.atan2(math.sin(yaw), math.cos(yaw))
         self._u = self._v = self._r = 0.0
         self.position_ned: Vec3 = (x, y, 0.0)
         self.velocity_ned: Vec3 = ZERO3
         self.accel_ned: Vec3 = ZERO3
         self.rates_frd: Vec3 = ZERO3
-        self.q: Quat = (math.cos(0.5 * self._psi), 0.0, 0.0, math.sin(0.5 * self._psi))
+        self.q: Quat = yaw_quat(self._psi)
         self.on_ground = True
         self._stop_actuators()
 
