@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 
 from fcu.hysteresis import Hysteresis
+from fcu.land_detector.base import AT_REST_GYRO_MAX, AT_REST_TIME_US, LandDetectorOutputs
 from fcu.msg.estimate import VehicleLocalPosition
 from fcu.params import Parameters
 
@@ -39,8 +40,6 @@ FREEFALL_ACC_MAX = 2.0
 """m/s², specific-force norm below which the vehicle is falling freely."""
 MIN_THRUST_NO_VZ_TIME_US = 8_000_000
 LPOS_TIMEOUT_US = 1_000_000
-AT_REST_GYRO_MAX = math.radians(3.0)
-AT_REST_TIME_US = 1_000_000
 
 _PX4_DEFAULTS = {
     "LNDMC_TRIG_TIME": 1.0, "LNDMC_Z_VEL_MAX": 0.25, "LNDMC_XY_VEL_MAX": 1.5, "LNDMC_ROT_MAX": 20.0,
@@ -49,7 +48,7 @@ _PX4_DEFAULTS = {
 }
 
 
-class MulticopterLandDetector:
+class MulticopterLandDetector(LandDetectorOutputs):
     """The detector; call :meth:`update` at ~100 Hz.
 
     Args:
@@ -63,6 +62,8 @@ class MulticopterLandDetector:
     """
 
     def __init__(self, params: Parameters) -> None:
+        super().__init__(maybe_landed=True, ground_contact=True, in_ground_effect=True,
+                         close_to_ground_or_skipped_check=True)
         self.params = params
         self._gen = -1
         self._freefall = Hysteresis(False, FREEFALL_TRIGGER_TIME_US)
@@ -71,17 +72,6 @@ class MulticopterLandDetector:
         self._landed = Hysteresis(True)
         self._ground_effect = Hysteresis(False)
         self._min_thrust_8s = Hysteresis(False, MIN_THRUST_NO_VZ_TIME_US)
-        self.landed = self.maybe_landed = self.ground_contact = True
-        self.freefall = False
-        self.in_ground_effect = True
-        self.at_rest = True
-        self.in_descend = False
-        self.has_low_throttle = False
-        self.vertical_movement = False
-        self.horizontal_movement = False
-        self.rotational_movement = False
-        self.close_to_ground_or_skipped_check = True
-        self._last_move_us = 0
         self._refresh()
 
     def _refresh(self) -> None:

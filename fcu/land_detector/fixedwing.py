@@ -30,6 +30,7 @@ import math
 
 from fcu.bus import Bus
 from fcu.hysteresis import Hysteresis
+from fcu.land_detector.base import LandDetectorOutputs
 from fcu.msg.estimate import VehicleLocalPosition
 from fcu.msg.topics import airspeed_validated
 from fcu.params import Parameters
@@ -37,14 +38,12 @@ from fcu.params import Parameters
 UPDATE_INTERVAL_US = 50_000
 LPOS_TIMEOUT_US = 1_000_000
 AIRSPEED_TIMEOUT_US = 1_000_000
-AT_REST_GYRO_MAX = math.radians(3.0)
-AT_REST_TIME_US = 1_000_000
 
 _PX4_DEFAULTS = {"LNDFW_VEL_XY_MAX": 5.0, "LNDFW_VEL_Z_MAX": 1.0, "LNDFW_XYACC_MAX": 8.0,
                  "LNDFW_AIRSPD_MAX": 6.0, "LNDFW_TRIG_TIME": 2.0}
 
 
-class FixedwingLandDetector:
+class FixedwingLandDetector(LandDetectorOutputs):
     """Same interface as :class:`fcu.land_detector.detector.MulticopterLandDetector`.
 
     Args:
@@ -57,28 +56,16 @@ class FixedwingLandDetector:
     """
 
     def __init__(self, params: Parameters, bus: Bus | None = None) -> None:
+        super().__init__()
         self.params = params
         self._airspeed = bus.subscribe(airspeed_validated) if bus is not None else None
         self._gen = -1
         self._landed = Hysteresis(True)
-        self.landed = True
-        self.maybe_landed = False
-        self.ground_contact = False
-        self.freefall = False
-        self.in_ground_effect = False
-        self.at_rest = True
-        self.in_descend = False
-        self.has_low_throttle = False
-        self.vertical_movement = False
-        self.horizontal_movement = False
-        self.rotational_movement = False
-        self.close_to_ground_or_skipped_check = False
         self.velocity_xy_filtered = 0.0
         self.velocity_z_filtered = 0.0
         self.airspeed_filtered = 0.0
         self.xy_accel_filtered = 0.0
         self._last_run_us: int | None = None
-        self._last_move_us = 0
         self._refresh()
 
     def _refresh(self) -> None:
@@ -97,17 +84,14 @@ class FixedwingLandDetector:
                climb_rate_enabled: bool = False, trajectory_vz: float | None = None) -> bool:
         """One detection cycle (arguments as the multicopter detector's; throttle, climb-rate
         flag and trajectory are not used by PX4's fixed-wing detector); returns ``landed``."""
-        if rates_frd is not None:
-            wx, wy, wz = rates_frd
-            if wx * wx + wy * wy + wz * wz > AT_REST_GYRO_MAX * AT_REST_GYRO_MAX:
-                self._last_move_us = now_us
+        self._note_rates(now_us, rates_frd)
         if self._last_run_us is None or now_us - self._last_run_us >= UPDATE_INTERVAL_US:
             self._last_run_us = now_us
             if self.params.generation != self._gen:
                 self._refresh()
             self.landed = self._landed.set_state_and_update(self._landed_now(now_us, armed, local_position),
                                                             now_us)
-        self.at_rest = self.landed and now_us - self._last_move_us > AT_REST_TIME_US
+        self._update_at_rest(now_us)
         return self.landed
 
     def _landed_now(self, now_us: int, armed: bool, lpos: VehicleLocalPosition | None) -> bool:

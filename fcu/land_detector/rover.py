@@ -10,33 +10,17 @@ above 3 deg/s for 1 s.
 
 from __future__ import annotations
 
-import math
-
+from fcu.land_detector.base import LandDetectorOutputs
 from fcu.msg.estimate import VehicleLocalPosition
 from fcu.params import Parameters
 
-AT_REST_GYRO_MAX = math.radians(3.0)
-AT_REST_TIME_US = 1_000_000
 
-
-class RoverLandDetector:
+class RoverLandDetector(LandDetectorOutputs):
     """Same interface as :class:`fcu.land_detector.detector.MulticopterLandDetector`."""
 
     def __init__(self, params: Parameters | None = None) -> None:
+        super().__init__(ground_contact=True, close_to_ground_or_skipped_check=True)
         self.params = params
-        self.landed = True
-        self.maybe_landed = False
-        self.ground_contact = True
-        self.freefall = False
-        self.in_ground_effect = False
-        self.at_rest = True
-        self.in_descend = False
-        self.has_low_throttle = False
-        self.vertical_movement = False
-        self.horizontal_movement = False
-        self.rotational_movement = False
-        self.close_to_ground_or_skipped_check = True
-        self._last_move_us = 0
 
     def update(self, now_us: int, armed: bool, local_position: VehicleLocalPosition | None,
                rates_frd: tuple[float, float, float] | None, throttle: float,
@@ -44,9 +28,6 @@ class RoverLandDetector:
         """One detection cycle (arguments as the multicopter detector's; only ``armed`` and the
         rates matter); returns ``landed``."""
         self.landed = not armed
-        if rates_frd is not None:
-            wx, wy, wz = rates_frd
-            if wx * wx + wy * wy + wz * wz > AT_REST_GYRO_MAX * AT_REST_GYRO_MAX:
-                self._last_move_us = now_us
-        self.at_rest = self.landed and now_us - self._last_move_us > AT_REST_TIME_US
+        self._note_rates(now_us, rates_frd)
+        self._update_at_rest(now_us)
         return self.landed
