@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 from fcu.bus import Bus
-from fcu.control.mc.control_math import FLT_EPSILON
 from fcu.control.mc.rate_control import RateControl
 from fcu.msg._types import Vec3
 from fcu.msg.manual import ManualControlSetpoint
@@ -222,9 +221,7 @@ class FixedwingRateControl:
                 control.reset_integral()
             st = self._alloc_sub.get() if self._alloc_sub.updated() else None
             if st is not None:
-                u = st.unallocated_torque
-                control.set_saturation((u[0] > FLT_EPSILON, u[1] > FLT_EPSILON, u[2] > FLT_EPSILON),
-                                       (u[0] < -FLT_EPSILON, u[1] < -FLT_EPSILON, u[2] < -FLT_EPSILON))
+                control.set_unallocated(st.unallocated_torque)
             trim = self._trim(airspeed)
             s = self.airspeed_scaling
             ff = self._ff

@@ -59,6 +59,13 @@ class RateControl:
         self.sat_pos = list(positive)
         self.sat_neg = list(negative)
 
+    def set_unallocated(self, unallocated_torque: Vec3) -> None:
+        """Allocator feedback from ``control_allocator_status.unallocated_torque`` (normalised):
+        an axis is saturated upward/downward where it exceeds ±FLT_EPSILON."""
+        u0, u1, u2 = unallocated_torque
+        self.sat_pos = [u0 > FLT_EPSILON, u1 > FLT_EPSILON, u2 > FLT_EPSILON]
+        self.sat_neg = [u0 < -FLT_EPSILON, u1 < -FLT_EPSILON, u2 < -FLT_EPSILON]
+
     def reset_integral(self) -> None:
         self.integral = [0.0, 0.0, 0.0]
 
@@ -204,9 +211,7 @@ class MulticopterRateControl:
             if st.torque_setpoint_achieved:
                 control.set_saturation((False, False, False), (False, False, False))
             else:
-                u = st.unallocated_torque
-                control.set_saturation((u[0] > FLT_EPSILON, u[1] > FLT_EPSILON, u[2] > FLT_EPSILON),
-                                       (u[0] < -FLT_EPSILON, u[1] < -FLT_EPSILON, u[2] < -FLT_EPSILON))
+                control.set_unallocated(st.unallocated_torque)
 
         tx, ty, tz = control.update(rates, self._rates_sp, gyro.xyz_derivative, dt,
                                     self._maybe_landed or self._landed)
