@@ -63,7 +63,7 @@ from fcu.navigation.mission_feasibility import (
     POSITION_COMMANDS,
     item_amsl,
 )
-from fcu.navigation.mission_jumps import MAX_JUMP_ITERATION, resolve_jumps
+from fcu.navigation.mission_jumps import MAX_JUMP_ITERATION, MissionSequence, resolve_jumps
 from fcu.navigation.nav_setpoints import (
     NavContext,
     acceptance,
@@ -88,7 +88,7 @@ def change_speed(speed: float, throttle_pct: float, throttle: float) -> tuple[fl
     return NAN, throttle_pct / 100.0 if math.isfinite(throttle_pct) and throttle_pct > 0 else NAN
 
 
-class NavMission:
+class NavMission(MissionSequence):
     """Mission sequencing for fixed wing and rover. The navigator loads plans with :meth:`load`,
     moves the current item with :meth:`set_current`, calls :meth:`activate` on entering the mode
     and :meth:`update` each cycle; progress in ``current``, ``reached``, ``started``,
@@ -96,22 +96,14 @@ class NavMission:
     ``texts`` the operator messages."""
 
     def __init__(self) -> None:
-        self.items: list[StoredItem] = []
-        self.mission_id = 0
-        self.current = 0
-        self.reached = -1
-        self.started = False
-        self.complete = False
+        self._init_sequence()
         self.finished = False
         self.cruise = NAN
         """m/s from DO_CHANGE_SPEED items (NaN = the controller's default)."""
         self.throttle = NAN
         """[0, 1] from DO_CHANGE_SPEED items (param3 %; NaN = the controller's default)."""
-        self.commands: list[tuple[int, tuple[float, ...]]] = []
         self.texts: list[tuple[str, int]] = []
-        self._jumps: list[int] = []
         self._land_start = -1
-        self._entered = False
         self._takeoff_first = False
         self._reached_us = -1
         self._hold_s = 0.0
@@ -119,15 +111,11 @@ class NavMission:
 
     # --- plan ----------------------------------------------------------------------------
     def load(self, items: Sequence[StoredItem], mission_id: int, current_seq: int) -> None:
-        """A new mission: start at ``current_seq`` with fresh jump counters."""
-        self.items = list(items)
-        self.mission_id = mission_id
-        self._jumps = [0] * len(self.items)
-        self.current = current_seq if 0 <= current_seq < len(self.items) else 0
-        self.reached = -1
-        self.started = self.complete = self.finished = False
+        """A new mission: start at ``current_seq`` with fresh jump counters (speed changes and
+        ``finished`` cleared, DO_LAND_START located)."""
+        super().load(items, mission_id, current_seq)
+        self.finished = False
         self.cruise = self.throttle = NAN
-        self._entered = False
         self._land_start = next((i for i, it in enumerate(self.items) if it.nav_cmd == CMD_DO_LAND_START), -1)
 
     @property
@@ -143,14 +131,10 @@ class NavMission:
 
     def set_current(self, seq: int, reset_jumps: bool = False) -> bool:
         """MISSION_SET_CURRENT / DO_SET_MISSION_CURRENT / MISSION_START param1; False if ``seq``
-        is not in the mission."""
-        if not 0 <= seq < len(self.items):
+        is not in the mission (``finished`` cleared otherwise)."""
+        if not super().set_current(seq, reset_jumps):
             return False
-        self.current = seq
-        self.complete = self.finished = False
-        if reset_jumps:
-            self._jumps = [0] * len(self.items)
-        self._entered = False
+        self.finished = False
         return True
 
     # --- life cycle ----------------------------------------------------------------------

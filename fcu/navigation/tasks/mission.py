@@ -53,14 +53,14 @@ from fcu.navigation.mission_feasibility import (
     CMD_NAV_DELAY,
     POSITION_COMMANDS,
 )
-from fcu.navigation.mission_jumps import resolve_jumps
+from fcu.navigation.mission_jumps import MissionSequence, resolve_jumps
 from fcu.navigation.tasks.base import NAN, FlightTask, TaskState, approach, home_z
 from fcu.navigation.tasks.land import land_speed
 
 TAKEOFF, GOTO, HOLD, LAND, WAIT, END = "takeoff", "goto", "hold", "land", "wait", "end"
 
 
-class AutoMission(FlightTask):
+class AutoMission(FlightTask, MissionSequence):
     """The mission task. The flight mode manager loads plans with :meth:`load` and moves the
     current item with :meth:`set_current`; progress is in ``current``, ``reached``,
     ``started``, ``complete``; ``commands`` collects (command, params) the navigator issues to
@@ -68,14 +68,7 @@ class AutoMission(FlightTask):
 
     def __init__(self) -> None:
         super().__init__()
-        self.items: list[StoredItem] = []
-        self.mission_id = 0
-        self.current = 0
-        self.reached = -1
-        self.started = False
-        self.complete = False
-        self.commands: list[tuple[int, tuple[float, ...]]] = []
-        self._jumps: list[int] = []
+        self._init_sequence()
         self._cruise = NAN
         self._phase = END
         self._item: StoredItem | None = None
@@ -85,31 +78,12 @@ class AutoMission(FlightTask):
         self._hold_us = 0
         self._hold_start_us = -1
         self._last_us = 0
-        self._entered = False
 
     # --- plan ----------------------------------------------------------------------------
     def load(self, items: Sequence[StoredItem], mission_id: int, current_seq: int) -> None:
-        """A new mission: start at ``current_seq`` with fresh jump counters."""
-        self.items = list(items)
-        self.mission_id = mission_id
-        self._jumps = [0] * len(self.items)
-        self.current = current_seq if 0 <= current_seq < len(self.items) else 0
-        self.reached = -1
-        self.started = self.complete = False
+        """A new mission: start at ``current_seq`` with fresh jump counters (and the default cruise)."""
+        super().load(items, mission_id, current_seq)
         self._cruise = NAN
-        self._entered = False
-
-    def set_current(self, seq: int, reset_jumps: bool = False) -> bool:
-        """MISSION_SET_CURRENT / DO_SET_MISSION_CURRENT / MISSION_START param1; False if ``seq``
-        is not in the mission."""
-        if not 0 <= seq < len(self.items):
-            return False
-        self.current = seq
-        self.complete = False
-        if reset_jumps:
-            self._jumps = [0] * len(self.items)
-        self._entered = False
-        return True
 
     # --- life cycle ----------------------------------------------------------------------
     def activate(self, now_us: int, state: TaskState) -> None:
