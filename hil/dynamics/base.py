@@ -24,7 +24,7 @@ import math
 from collections.abc import Sequence
 from typing import Protocol, runtime_checkable
 
-from fcu.msg._types import ZERO3, Quat, Vec3
+from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
 
 VEHICLE_TYPES: tuple[str, ...] = ("multicopter", "fixedwing", "rover")
 """The values of :attr:`VehicleModel.vehicle_type` (VTOLs are "fixedwing" models with motors)."""
@@ -116,3 +116,23 @@ def rest_pose(position_ned: Vec3, yaw: float) -> tuple[Vec3, Quat, bool]:
     ``yaw`` rad. ValueError for non-finite values (:func:`finite_pose`)."""
     x, y, z = finite_pose(position_ned, yaw)
     return (x, y, min(z, 0.0)), yaw_quat(yaw), z >= 0.0
+
+
+class RigidBodyState:
+    """Base of the models: the :class:`VehicleModel` state attributes at their start values (at
+    the origin, level, at rest on the ground, ``time_s`` 0) and :meth:`_rest`, the common part
+    of ``reset``."""
+
+    def __init__(self) -> None:
+        self.position_ned: Vec3 = ZERO3
+        self.velocity_ned: Vec3 = ZERO3
+        self.accel_ned: Vec3 = ZERO3
+        self.q: Quat = IDENTITY_Q
+        self.rates_frd: Vec3 = ZERO3
+        self.on_ground = True
+        self.time_s = 0.0
+
+    def _rest(self, position_ned: Vec3, yaw: float) -> None:
+        """At rest at :func:`rest_pose` (ValueError for non-finite values), all rates zero."""
+        self.position_ned, self.q, self.on_ground = rest_pose(position_ned, yaw)
+        self.velocity_ned = self.accel_ned = self.rates_frd = ZERO3

@@ -10,11 +10,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
+from fcu.msg._types import ZERO3, Vec3
+from hil.dynamics.base import RigidBodyState
 from hil.dynamics.multicopter import GRAVITY
 
 
-class BenchVehicle:
+class BenchVehicle(RigidBodyState):
     """A :class:`hil.dynamics.base.VehicleModel` at rest on the ground, whatever it is told.
 
     ``last_motors`` / ``last_servos`` keep the latest commands (as tuples) for tests.
@@ -24,13 +25,7 @@ class BenchVehicle:
     hover_thrust: float | None = None
 
     def __init__(self) -> None:
-        self.position_ned: Vec3 = ZERO3
-        self.velocity_ned: Vec3 = ZERO3
-        self.accel_ned: Vec3 = ZERO3
-        self.q: Quat = IDENTITY_Q
-        self.rates_frd: Vec3 = ZERO3
-        self.on_ground = True
-        self.time_s = 0.0
+        super().__init__()
         self.last_motors: tuple[float, ...] = ()
         self.last_servos: tuple[float, ...] = ()
 

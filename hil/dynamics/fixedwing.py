@@ -82,7 +82,7 @@ from dataclasses import dataclass, replace
 from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
 from fcu.params import Parameters, param_float
 from fcu.params.registry import fcu_definitions
-from hil.dynamics.base import rest_pose
+from hil.dynamics.base import RigidBodyState
 from hil.dynamics.params import PARAMS as SIH_PARAMS
 from hil.vehicles.entry import VehicleEntry
 
@@ -496,7 +496,7 @@ def _servo(servos: Sequence[float], i: int) -> float:
     return v if v == v else 0.0
 
 
-class FixedWing:
+class FixedWing(RigidBodyState):
     """PX4 SIH's airplane; see the module docstring for the model and the actuator layout.
 
     Args:
@@ -512,13 +512,7 @@ class FixedWing:
     hover_thrust = None
 
     def __init__(self, config: FixedWingConfig | None = None) -> None:
-        self.position_ned: Vec3 = ZERO3
-        self.velocity_ned: Vec3 = ZERO3
-        self.accel_ned: Vec3 = ZERO3
-        self.q: Quat = IDENTITY_Q
-        self.rates_frd: Vec3 = ZERO3
-        self.on_ground = True
-        self.time_s = 0.0
+        super().__init__()
         self._u = 0.0
         self.thrust_n = 0.0
         self.air_density = isa_density(488.0)
@@ -555,8 +549,7 @@ class FixedWing:
     def reset(self, position_ned: Vec3 = ZERO3, yaw: float = 0.0) -> None:
         """At rest at ``position_ned`` (m NED; z ≥ 0 means on the ground at z = 0), level,
         heading ``yaw`` rad, throttle stopped. Raises ValueError for non-finite values."""
-        self.position_ned, self.q, self.on_ground = rest_pose(position_ned, yaw)
-        self.velocity_ned = self.accel_ned = self.rates_frd = ZERO3
+        self._rest(position_ned, yaw)
         self._u = 0.0
         for p in self._plates:
             p._def = math.nan

@@ -53,9 +53,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
+from fcu.msg._types import ZERO3, Vec3
 from fcu.params import Parameters
-from hil.dynamics.base import rest_pose
+from hil.dynamics.base import RigidBodyState
 from hil.vehicles.entry import VehicleEntry
 
 GZ_GRAVITY = 9.8
@@ -191,7 +191,7 @@ class GzMulticopterConfig:
         return (w - lo) / (hi - lo) if hi != lo else math.inf
 
 
-class GzMulticopter:
+class GzMulticopter(RigidBodyState):
     """A :class:`hil.dynamics.base.VehicleModel` of PX4's gz x500 (see the module docstring).
 
     ``step(motors, dt_s, servos=())``: ``motors[i]`` is PX4's normalised motor command i
@@ -205,13 +205,7 @@ class GzMulticopter:
     vehicle_type = "multicopter"
 
     def __init__(self, config: GzMulticopterConfig | None = None) -> None:
-        self.position_ned: Vec3 = ZERO3
-        self.velocity_ned: Vec3 = ZERO3
-        self.accel_ned: Vec3 = ZERO3
-        self.q: Quat = IDENTITY_Q
-        self.rates_frd: Vec3 = ZERO3
-        self.on_ground = True
-        self.time_s = 0.0
+        super().__init__()
         self._w: list[float] = []
         self.set_config(config or GzMulticopterConfig())
 
@@ -271,8 +265,7 @@ class GzMulticopter:
     def reset(self, position_ned: Vec3 = ZERO3, yaw: float = 0.0) -> None:
         """At rest at ``position_ned`` (z ≥ 0: on the ground at z = 0), level, heading ``yaw``
         rad, rotors stopped. Raises ValueError for non-finite values."""
-        self.position_ned, self.q, self.on_ground = rest_pose(position_ned, yaw)
-        self.velocity_ned = self.accel_ned = self.rates_frd = ZERO3
+        self._rest(position_ned, yaw)
         self._w = [0.0] * len(self._rot)
 
     def set_rotor_speeds(self, speeds_radps: Sequence[float]) -> None:

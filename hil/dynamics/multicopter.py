@@ -25,9 +25,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
+from fcu.msg._types import ZERO3, Quat, Vec3
 from fcu.params import Parameters
-from hil.dynamics.base import rest_pose
+from hil.dynamics.base import RigidBodyState
 from hil.dynamics.params import PARAMS as SIH_PARAMS
 
 GRAVITY = 9.80665
@@ -147,7 +147,7 @@ def yaw_of(q: Quat) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-class Multicopter:
+class Multicopter(RigidBodyState):
     """A multicopter rigid body; see the module docstring for the model.
 
     Args:
@@ -163,13 +163,7 @@ class Multicopter:
     vehicle_type = "multicopter"
 
     def __init__(self, config: MulticopterConfig | None = None) -> None:
-        self.position_ned: Vec3 = ZERO3
-        self.velocity_ned: Vec3 = ZERO3
-        self.accel_ned: Vec3 = ZERO3
-        self.q: Quat = IDENTITY_Q
-        self.rates_frd: Vec3 = ZERO3
-        self.on_ground = True
-        self.time_s = 0.0
+        super().__init__()
         self.disturbance_force_ned: Vec3 = ZERO3
         self.disturbance_torque_frd: Vec3 = ZERO3
         self._u: list[float] = []
@@ -243,8 +237,7 @@ class Multicopter:
     def reset(self, position_ned: Vec3 = ZERO3, yaw: float = 0.0) -> None:
         """At rest at ``position_ned`` (m NED; z ≥ 0 means on the ground at z = 0), level,
         heading ``yaw`` rad, motors stopped. Raises ValueError for non-finite values."""
-        self.position_ned, self.q, self.on_ground = rest_pose(position_ned, yaw)
-        self.velocity_ned = self.accel_ned = self.rates_frd = ZERO3
+        self._rest(position_ned, yaw)
         self._u = [0.0] * len(self._coef)
 
     def set_motor_outputs(self, outputs: Sequence[float]) -> None:
