@@ -118,6 +118,12 @@ def rest_pose(position_ned: Vec3, yaw: float) -> tuple[Vec3, Quat, bool]:
     return (x, y, min(z, 0.0)), yaw_quat(yaw), z >= 0.0
 
 
+def lag_alpha(dt_s: float, tau_s: float) -> float:
+    """The gain of a discrete first-order lag (actuator response) for a step of ``dt_s`` s with
+    time constant ``tau_s`` s: ``u += alpha·(command − u)``; ``tau_s`` ≤ 0 means no lag (1)."""
+    return 1.0 - math.exp(-dt_s / tau_s) if tau_s > 0.0 else 1.0
+
+
 class RigidBodyState:
     """Base of the models: the :class:`VehicleModel` state attributes at their start values (at
     the origin, level, at rest on the ground, ``time_s`` 0) and :meth:`_rest`, the common part

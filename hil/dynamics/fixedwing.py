@@ -82,7 +82,7 @@ from dataclasses import dataclass, replace
 from fcu.msg._types import IDENTITY_Q, ZERO3, Quat, Vec3
 from fcu.params import Parameters, param_float
 from fcu.params.registry import fcu_definitions
-from hil.dynamics.base import RigidBodyState
+from hil.dynamics.base import RigidBodyState, lag_alpha
 from hil.dynamics.params import PARAMS as SIH_PARAMS
 from hil.vehicles.entry import VehicleEntry
 
@@ -626,7 +626,7 @@ class FixedWing(RigidBodyState):
         cfg = self.config
         if dt_s != self._alpha_dt:
             self._alpha_dt = dt_s
-            self._alpha = 1.0 - math.exp(-dt_s / cfg.motor_tau_s) if cfg.motor_tau_s > 0.0 else 1.0
+            self._alpha = lag_alpha(dt_s, cfg.motor_tau_s)
         c = motors[0] if motors else 0.0
         c = 0.0 if not c > 0.0 else (1.0 if c > 1.0 else c)
         self._u += self._alpha * (c - self._u)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 from fcu.msg._types import ZERO3, Quat, Vec3
 from fcu.params import Parameters
-from hil.dynamics.base import RigidBodyState
+from hil.dynamics.base import RigidBodyState, lag_alpha
 from hil.dynamics.params import PARAMS as SIH_PARAMS
 
 GRAVITY = 9.80665
@@ -257,7 +257,7 @@ class Multicopter(RigidBodyState):
             raise ValueError(f"dt_s must be >= 0, not {dt_s!r}")
         if dt_s != self._alpha_dt:
             self._alpha_dt = dt_s
-            self._alpha = 1.0 - math.exp(-dt_s / self._tau) if self._tau > 0.0 else 1.0
+            self._alpha = lag_alpha(dt_s, self._tau)
         alpha = self._alpha
         u = self._u
         ncmd = len(motors)

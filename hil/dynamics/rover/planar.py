@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 from fcu.msg._types import ZERO3, Quat, Vec3
 from fcu.params import Parameters
-from hil.dynamics.base import finite_pose, yaw_quat
+from hil.dynamics.base import finite_pose, lag_alpha, yaw_quat
 
 GRAVITY = 9.80665
 """m/s², standard gravity (PX4 CONSTANTS_ONE_G)."""
@@ -241,7 +241,7 @@ class PlanarRover:
             raise ValueError(f"dt_s must be >= 0, not {dt_s!r}")
         if dt_s != self._alpha_dt:
             self._alpha_dt = dt_s
-            self._alpha = 1.0 - math.exp(-dt_s / self._tau) if self._tau > 0.0 else 1.0
+            self._alpha = lag_alpha(dt_s, self._tau)
         fx, kx, fy, ky, mz, kr = self._drive(motors, servos, dt_s, self._alpha)
         self.time_s += dt_s
         u0, v0, r = self._u, self._v, self._r
