@@ -139,6 +139,34 @@ def test_offboard_position_setpoint_is_flown_through_in_a_flower_pattern():
         s.close()
 
 
+def test_offboard_global_int_position_setpoint_is_flown_to():
+    """SET_POSITION_TARGET_GLOBAL_INT (MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, lat_int/lon_int/alt
+    only): the same firmware position setpoint as LOCAL_NED — the airplane flies from its
+    loiter to the sent point (360 m away) at the sent height."""
+    s = airplane()
+    try:
+        take_off_and_loiter(s)
+        proj = MapProjection(s.pos.ref_lat, s.pos.ref_lon)
+        target = (s.pos.x + 300.0, s.pos.y - 200.0)
+        lat, lon = proj.reproject(*target)
+        height = CRUISE_ALT + 10.0
+        frame_global_relative_alt_int, position_only = 6, 0b110111111000
+
+        def make():
+            return s.client.mav.set_position_target_global_int_encode(
+                0, 1, 1, frame_global_relative_alt_int, position_only, round(lat * 1e7), round(lon * 1e7),
+                height, 0, 0, 0, 0, 0, 0, 0, 0)
+
+        enter_offboard_with(s, make)
+        assert s.stream(make, 90.0, rate_hz=10.0,
+                        until=lambda: math.hypot(s.pos.x - target[0], s.pos.y - target[1]) < 30.0)
+        assert abs(alt(s) - height) < 5.0, alt(s)
+        assert s.vehicle.position_control.position_sp_type == SETPOINT_TYPE_POSITION
+        assert s.status.nav_state == NavState.OFFBOARD
+    finally:
+        s.close()
+
+
 def test_offboard_velocity_setpoint_holds_the_course_and_the_climb_rate():
     """Firmware: a velocity setpoint sets the course (NPFG bearing) and, through vz, TECS's height
     rate; the airspeed stays TECS's (the speed of the velocity is not a speed setpoint)."""
