@@ -22,14 +22,19 @@ pytestmark = pytest.mark.slow
 def test_400_hz_on_the_wall_clock():
     vehicle = SimulatedVehicle(RealTimeClock())
     vehicle.scheduler.record_lateness = True
+    stats = vehicle.scheduler.stats
+    # the first run_for freezes the heap (a full gc.collect, up to ~150 ms on a busy machine)
+    # before its first tick: that start-up is not the loop's rate, so it stays out of the window
+    vehicle.run_for(0.1)
+    ticks0, overruns0, late0 = stats.ticks, stats.overruns, len(stats.lateness_us)
     with CpuWatch() as cpu:
         t0 = time.monotonic()
         vehicle.run_for(3.0)
         wall = time.monotonic() - t0
     vehicle.close()
     cpu.skip_if_starved()
-    stats = vehicle.scheduler.stats
-    late = stats.lateness_us[40:]
-    assert abs(stats.ticks / wall - 400.0) < 8.0, f"{stats.ticks / wall:.1f} Hz"
+    ticks, overruns = stats.ticks - ticks0, stats.overruns - overruns0
+    late = stats.lateness_us[late0 + 40:]
+    assert abs(ticks / wall - 400.0) < 8.0, f"{ticks / wall:.1f} Hz"
     assert statistics.median(late) < 500, f"median lateness {statistics.median(late)} us"
-    assert stats.overruns < 0.02 * stats.ticks
+    assert overruns < 0.02 * ticks
