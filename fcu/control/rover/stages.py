@@ -106,7 +106,20 @@ class AttControl:
             self._pub.publish(RoverRateSetpoint(now_us, constrain(rate, -m, m)))
 
 
-class WheelRateControl:
+class _YawRateStage:
+    """What both yaw-rate stages share: the held setpoint (rad/s, NaN = off), its PI and slew."""
+
+    yaw_rate_setpoint: float
+    pid: Pid
+    slew: SlewRate
+
+    def reset(self) -> None:
+        self.yaw_rate_setpoint = _NAN
+        self.pid.reset_integral()
+        self.slew.force(0.0)
+
+
+class WheelRateControl(_YawRateStage):
     """Yaw rate → normalised left/right wheel speed difference (PX4 DifferentialRateControl,
     MecanumRateControl): yaw rates below RO_YAW_RATE_TH count as 0, the setpoint is slewed by
     RO_YAW_ACCEL_LIM / RO_YAW_DECEL_LIM, feed-forward ω·track/2·RO_YAW_RATE_CORR over
@@ -139,11 +152,6 @@ class WheelRateControl:
             return [self._track, "RO_MAX_THR_SPEED", "RO_YAW_RATE_P"]
         return []
 
-    def reset(self) -> None:
-        self.yaw_rate_setpoint = _NAN
-        self.pid.reset_integral()
-        self.slew.force(0.0)
-
     def update(self, now_us: int, state: RoverState) -> None:
         dt = self._clock.dt(now_us)
         p = self._params
@@ -162,7 +170,7 @@ class WheelRateControl:
         self._pub.publish(RoverSteeringSetpoint(now_us, out))
 
 
-class AckermannRateControl:
+class AckermannRateControl(_YawRateStage):
     """Yaw rate → normalised steering angle (PX4 AckermannRateControl).
 
     The forward speed is estimated from the motor command (control[0] × RO_MAX_THR_SPEED,
@@ -194,11 +202,6 @@ class AckermannRateControl:
         p = self._params
         return [n for n in ("RO_MAX_THR_SPEED", "RA_WHEEL_BASE", "RA_MAX_STR_ANG", "RO_YAW_RATE_LIM")
                 if p[n] < FLT_EPSILON]
-
-    def reset(self) -> None:
-        self.yaw_rate_setpoint = _NAN
-        self.pid.reset_integral()
-        self.slew.force(0.0)
 
     def update(self, now_us: int, state: RoverState) -> None:
         dt = self._clock.dt(now_us)
