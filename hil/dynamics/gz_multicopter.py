@@ -41,10 +41,14 @@ pitches the vehicle. Body frame here is FRD (gz's FLU with y and z negated); rot
 gz's motorNumber = PX4's motor order (1 front-right CCW, 2 rear-left CCW, 3 front-left CW,
 4 rear-right CW). Not reproduced: the reaction torque of a rotor's spin acceleration and its
 gyroscopic moment (rotor spin inertia 2.6e-5 kg m² at a tenth of the speed, the slowdown), the
-joint constraint solver, collision shapes (the ground is the plane z_ned = 0 under the centre of
-mass, handled as :class:`hil.dynamics.multicopter.Multicopter` does: rest, lift-off, no sinking,
-no bounce). Integration: semi-implicit Euler, like gz's default DART engine, at the step the
-runner gives (2.5 ms, not gz's 4 ms).
+joint constraint solver, the collision shapes' geometry. The ground is the plane z_ned = 0 under
+the centre of mass (no sinking, no bounce) with the skids' contact (:class:`GzGroundContact`):
+normal force, Coulomb friction μ = 1 (SDF's default), a righting moment up to the normal force
+times the skid's lever before the x500 pivots on a skid, friction torque about yaw — so with the
+rotors near hover thrust the skids carry almost nothing and the vehicle tilts and slides as in gz
+(PX4 SIH's ground, which :class:`hil.dynamics.multicopter.Multicopter` keeps for 10040, pins a
+grounded vehicle level and still). Integration: semi-implicit Euler, like gz's default DART
+engine, at the step the runner gives (2.5 ms, not gz's 4 ms).
 """
 
 from __future__ import annotations
@@ -117,6 +121,26 @@ class GzEscMapping:
 
 
 @dataclass(frozen=True, slots=True)
+class GzGroundContact:
+    """How the x500's landing gear meets gz's ground plane (``x500_base/model.sdf``: two skids,
+    boxes 0.25 m long at y = ±0.132 m, with ``<friction><ode/>``, i.e. SDF's default μ = 1).
+
+    Attributes:
+        friction: Coulomb coefficient μ (static = kinetic, as ODE's default friction pyramid).
+        roll_support_m: lateral distance of a skid from the centre (m): the ground's largest
+            righting moment about body x is normal force × this.
+        pitch_support_m: half the skid length (m), the same about body y.
+        yaw_friction_arm_m: mean distance of the skid contact from the centre (m): the largest
+            friction torque about z is μ × normal force × this.
+    """
+
+    friction: float = 1.0
+    roll_support_m: float = 0.132
+    pitch_support_m: float = 0.125
+    yaw_friction_arm_m: float = 0.15
+
+
+@dataclass(frozen=True, slots=True)
 class _Link:
     mass: float
     inertia_diag: Vec3
@@ -163,6 +187,7 @@ class GzMulticopterConfig:
         esc: PX4's SIM_GZ_EC mapping from motor commands to speed references.
         mass_kg: kg > 0; inertia_diag: kg m² > 0 about body FRD axes.
         gravity: m/s²; wind_ned: m/s (gz's world wind; 0 in PX4's default world).
+        ground: the landing gear's contact with the ground plane.
     """
 
     rotors: tuple[GzRotor, ...] = X500_ROTORS
@@ -172,6 +197,7 @@ class GzMulticopterConfig:
     inertia_diag: Vec3 = X500_INERTIA
     gravity: float = GZ_GRAVITY
     wind_ned: Vec3 = ZERO3
+    ground: GzGroundContact = GzGroundContact()
 
     def __post_init__(self) -> None:
         if not self.rotors:
@@ -213,7 +239,7 @@ class GzMulticopter(RigidBodyState):
         """Take the SIM_GZ_EC_* output mapping of ``params`` (state kept)."""
         self.set_config(GzMulticopterConfig(
             self.config.rotors, self.config.motor, esc_mapping_from_params(params), self.config.mass_kg,
-            self.config.inertia_diag, self.config.gravity, self.config.wind_ned))
+            self.config.inertia_diag, self.config.gravity, self.config.wind_ned, self.config.ground))
 
     def set_config(self, config: GzMulticopterConfig) -> None:
         """Change the constants, keeping the state (rotor speeds of new rotors start at 0)."""
@@ -243,6 +269,8 @@ class GzMulticopter(RigidBodyState):
         self._i = config.inertia_diag
         self._g = config.gravity
         self._wind = config.wind_ned
+        gc = config.ground
+        self._contact = (gc.friction, gc.roll_support_m, gc.pitch_support_m, gc.yaw_friction_arm_m)
         self._alpha_dt = -1.0
         self._a_up = self._a_dn = 1.0
         h = config.hover_thrust()
@@ -338,12 +366,7 @@ class GzMulticopter(RigidBodyState):
         self.time_s += dt_s
         px, py, pz = self.position_ned
         if pz >= 0.0 and az >= 0.0:
-            self.position_ned = (px, py, 0.0)
-            self.velocity_ned = self.accel_ned = self.rates_frd = ZERO3
-            if qx != 0.0 or qy != 0.0:
-                half_yaw = 0.5 * math.atan2(2.0 * (qwz + xy), 1.0 - 2.0 * (yy + zz))
-                self.q = (math.cos(half_yaw), 0.0, 0.0, math.sin(half_yaw))
-            self.on_ground = True
+            self._ground_step(ax, ay, az, mx, my, mz, dt_s)
             return
 
         ixx, iyy, izz = self._i
@@ -381,6 +404,45 @@ class GzMulticopter(RigidBodyState):
         self.accel_ned = (ax, ay, az)
         self.rates_frd = (wx, wy, wz)
 
+    def _ground_step(self, ax: float, ay: float, az: float, mx: float, my: float, mz: float,
+                     dt_s: float) -> None:
+        """One step standing on the ground (z = 0, pressed into it: ``az`` ≥ 0 m/s² down).
+
+        The ground supplies what the rotors do not: the normal force N = m·az, Coulomb friction
+        up to μN against sliding (so a vehicle near hover thrust slides as the x500 does in gz),
+        a righting moment up to N × the skid's lever about roll and pitch (beyond it, the
+        vehicle pivots on a skid; tilted, the same moment turns it back, and it settles level when
+        both skids are down again), and friction torque up to μN × arm about yaw. ``ax``, ``ay``
+        (m/s², NED) and ``mx``..``mz`` (Nm, FRD) are the rotors' and drag's share; the
+        orientation is integrated as roll/pitch/yaw angles (tilts on the ground are small)."""
+        mu, lever_roll, lever_pitch, arm_yaw = self._contact
+        n = self._mass * az
+        px, py, _ = self.position_ned
+        vx, vy, _ = self.velocity_ned
+        wx, wy, wz = self.rates_frd
+        qw, qx, qy, qz = self.q
+        roll = math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
+        pitch = math.asin(max(-1.0, min(1.0, 2.0 * (qw * qy - qz * qx))))
+        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+
+        ux, uy = vx + ax * dt_s, vy + ay * dt_s
+        speed = math.hypot(ux, uy)
+        slow = mu * n / self._mass * dt_s
+        k = (speed - slow) / speed if speed > slow else 0.0
+        ux, uy = ux * k, uy * k
+        self.accel_ned = ((ux - vx) / dt_s, (uy - vy) / dt_s, 0.0)
+        self.velocity_ned = (ux, uy, 0.0)
+        self.position_ned = (px + ux * dt_s, py + uy * dt_s, 0.0)
+
+        ixx, iyy, izz = self._i
+        roll, wx = _ground_axis(roll, wx, mx, n * lever_roll, ixx, dt_s)
+        pitch, wy = _ground_axis(pitch, wy, my, n * lever_pitch, iyy, dt_s)
+        yaw_rate = _friction_rate(wz, mz, mu * n * arm_yaw, izz, dt_s)
+        yaw += 0.5 * (wz + yaw_rate) * dt_s
+        self.rates_frd = (wx, wy, yaw_rate)
+        self.q = _euler_quat(roll, pitch, yaw)
+        self.on_ground = True
+
     def specific_force_frd(self) -> Vec3:
         """What an ideal accelerometer reads (m/s², body FRD): R(q)ᵀ·(accel_ned − g_ned)."""
         qw, qx, qy, qz = self.q
@@ -394,6 +456,44 @@ class GzMulticopter(RigidBodyState):
             2.0 * (xy - wz) * ax + (1.0 - 2.0 * (xx + zz)) * ay + 2.0 * (yz + wx) * az,
             2.0 * (xz + wy) * ax + 2.0 * (yz - wx) * ay + (1.0 - 2.0 * (xx + yy)) * az,
         )
+
+
+def _ground_axis(angle: float, rate: float, moment: float, righting: float, inertia: float,
+                 dt_s: float) -> tuple[float, float]:
+    """(angle rad, rate rad/s) of one tilt axis after ``dt_s`` on the ground: level and still, a
+    ``moment`` (Nm) within the ``righting`` capacity (Nm) is held; otherwise the capacity acts
+    against the tilt (or, level, against the moment) and the axis settles at level when it
+    swings back through it."""
+    if angle == 0.0 and rate == 0.0:
+        if abs(moment) <= righting:
+            return 0.0, 0.0
+        net = moment - math.copysign(righting, moment)
+    else:
+        net = moment - math.copysign(righting, angle if angle != 0.0 else rate)
+    new_rate = rate + net / inertia * dt_s
+    new_angle = angle + 0.5 * (rate + new_rate) * dt_s
+    if angle != 0.0 and (new_angle == 0.0 or (new_angle > 0.0) != (angle > 0.0)):
+        return 0.0, 0.0
+    return new_angle, new_rate
+
+
+def _friction_rate(rate: float, moment: float, friction: float, inertia: float, dt_s: float) -> float:
+    """Yaw rate (rad/s) after ``dt_s`` with Coulomb friction torque up to ``friction`` Nm."""
+    if rate == 0.0 and abs(moment) <= friction:
+        return 0.0
+    new_rate = rate + (moment - math.copysign(friction, rate if rate != 0.0 else moment)) / inertia * dt_s
+    if rate != 0.0 and (new_rate > 0.0) != (rate > 0.0) and abs(moment) <= friction:
+        return 0.0
+    return new_rate
+
+
+def _euler_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
+    """Quaternion (w, x, y, z) of ZYX Euler angles (rad)."""
+    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
+    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
 
 
 def esc_mapping_from_params(params: Parameters) -> GzEscMapping:

@@ -150,3 +150,45 @@ def test_esc_parameters_come_from_the_store():
         (101, 102, 103, 104), (150.0,) * 4, (1000.0,) * 4, (0.0,) * 4)
     assert e.functions[4:] == (0,) * 4
     assert x500_from_params().config.esc == GzEscMapping()
+
+
+def roll_pitch(m: GzMulticopter) -> tuple[float, float]:
+    w, x, y, z = m.q
+    return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), math.asin(2 * (w * y - z * x)))
+
+
+def test_on_the_ground_friction_stops_a_slide_at_mu_g():
+    m = GzMulticopter()
+    m.velocity_ned = (2.0, 0.0, 0.0)
+    run(m, [], 0.1)  # rotors stopped: the whole weight on the skids, μ = 1 (SDF default)
+    assert m.on_ground and m.velocity_ned[0] == pytest.approx(2.0 - 9.8 * 0.1, abs=1e-9)
+    assert m.accel_ned[0] == pytest.approx(-9.8)
+    run(m, [], 0.5)
+    assert m.velocity_ned == (0.0, 0.0, 0.0)
+    assert m.position_ned[0] == pytest.approx(2.0**2 / (2 * 9.8), abs=0.01)
+    run(m, [], 0.5)  # stays stopped
+    assert m.velocity_ned == (0.0, 0.0, 0.0) and m.accel_ned == (0.0, 0.0, 0.0)
+
+
+def test_near_hover_thrust_on_the_ground_pivots_on_a_skid_and_slides():
+    """Thrust a little under the weight leaves the skids almost unloaded: a pitch command the
+    ground cannot hold tilts the x500 and its thrust drags it along (gz does the same; the old
+    'pinned level' ground kept it in place, the controller saturated and it never moved)."""
+    h = GzMulticopter().hover_thrust
+    m = GzMulticopter()
+    cmds = [h - 0.06, h, h - 0.06, h]  # front rotors (1, 3) slower: nose down, total thrust below weight
+    m.set_rotor_speeds([150.0 + 850.0 * c for c in cmds])
+    run(m, cmds, 0.3)
+    _, pitch = roll_pitch(m)
+    assert m.on_ground and pitch < -0.1
+    run(m, cmds, 0.3)
+    assert m.on_ground and m.velocity_ned[0] > 0.1  # tilted thrust pulls it forward against μN
+
+
+def test_idle_rotor_moments_do_not_tilt_it_and_a_tilt_settles_level():
+    m = GzMulticopter()
+    run(m, [0.0, 0.1, 0.1, 0.0], 1.0)  # small differential at idle: the weight holds it level
+    assert m.q == (1.0, 0.0, 0.0, 0.0) and m.rates_frd == (0.0, 0.0, 0.0)
+    m.q = (math.cos(0.1), math.sin(0.1), 0.0, 0.0)  # 11° roll, on the ground, rotors stopped
+    run(m, [], 1.0)
+    assert roll_pitch(m) == (0.0, 0.0) and m.rates_frd[:2] == (0.0, 0.0)
