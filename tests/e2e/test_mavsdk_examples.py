@@ -18,14 +18,18 @@ sim`` sends to); the flight is measured from ODOMETRY (NED velocity and attitude
 extra MAVLink link of the emulator to this test, timed against the example's own printed phase
 lines. Real time: about 70 s.
 
-Known result (2026-12-19, 2-vCPU VM shared with other jobs, 15-26 % of the real-time ticks
-overrun): this test fails. The example's first phase climbs at 1 m/s for only 5 s from arming;
+Known result (2026-12-20, idle 2-vCPU VM, 0.02–0.05 % of the real-time ticks overrun): passes,
+forward circle 4.49–4.50 m/s mean forward body velocity (3 runs), sideways circle 4.42–4.46 m/s to
+the left. How it flies: the example's first phase climbs at 1 m/s for only 5 s from arming;
 PX4's spool-up (1 s) and takeoff ramp (3 s) with the x500's hover command 0.73 against 4001's
-MPC_THR_HOVER 0.60 lift it off at ≈ 3 s, so it peaks at ≈ 0.7 m, sinks while the velocity
-integrator takes over the hover-thrust error (the estimator starts only above 1 m), touches down,
-is detected landed and, with vz = 0 setpoints, never takes off again (PX4's takeoff logic). In
-lockstep (``tests/scenario``-style, no overruns) the same setpoints keep it 5 cm above ground and
-the circles are flown at 4.55 m/s forward / ≈ 4.2 m/s sideways.
+MPC_THR_HOVER 0.60 lift it off ≈ 3.7 s after arming, so it peaks at ≈ 0.5 m, then sinks back while
+the velocity integrator takes over the hover-thrust error (the estimator starts only 1 m above
+ground) and settles on its skids with the rotors near hover thrust, not landed (with vz = 0
+setpoints PX4's land detector sees no descent). The circles' tilt then pivots it on a skid and it
+flies them skimming the ground, as gz's contact physics lets the x500 do
+(:class:`hil.dynamics.gz_multicopter.GzGroundContact`; before it, a grounded x500 was pinned level
+and the example's circles read 0 m/s). In lockstep (``test_offboard_velocity_body_profile.py``)
+the same setpoints keep it a few centimetres above ground.
 """
 
 from __future__ import annotations

@@ -25,6 +25,14 @@ FRAME_BODY_NED = 8
 MASK_VELOCITY_YAWRATE = 1479
 
 
+def body_velocity(model) -> tuple[float, float]:
+    """(forward, right) m/s: the model's true horizontal velocity in its heading frame."""
+    vn, ve, _ = model.velocity_ned
+    w, x, y, z = model.q
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return vn * math.cos(yaw) + ve * math.sin(yaw), -vn * math.sin(yaw) + ve * math.cos(yaw)
+
+
 @pytest.fixture(scope="module")
 def circles():
     s = Scenario(VehicleConfig(airframe=4001))
@@ -39,11 +47,9 @@ def circles():
         fwd, right = [], []
 
         def sample():
-            vn, ve, _ = v.model.velocity_ned
-            w, x, y, z = v.model.q
-            yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-            fwd.append(vn * math.cos(yaw) + ve * math.sin(yaw))
-            right.append(-vn * math.sin(yaw) + ve * math.cos(yaw))
+            f, r = body_velocity(v.model)
+            fwd.append(f)
+            right.append(r)
             return False
 
         s.stream(setpoint, seconds, until=sample)
@@ -73,3 +79,45 @@ def test_forward_circle_mean_body_velocity_within_15_percent(circles):
 def test_sideways_circle_is_flown_to_the_left(circles):
     _, (_, right) = circles
     assert 3.75 <= -right <= 5.75, right
+
+
+def test_settled_on_its_skids_the_x500_flies_the_circle_skimming_the_ground():
+    """The real-time run of MAVSDK's example (``tests/e2e/test_mavsdk_examples.py``): a shorter
+    first climb, so that the x500 lifts off, sinks back and settles on its skids at near-hover
+    thrust, not landed (vz = 0 setpoints: no descent for the land detector). The 5 m/s body
+    circle must then tilt it off its skids and be flown (a ground that pinned it level kept it
+    still: 0 m/s). Here the skimming circle averages about 4.3 m/s forward (the real-time run
+    of the example 4.5 m/s, within its 15 %); the skids' friction, whose load grows as the
+    vertical integrator drifts, makes it the part of the flight most sensitive to timing, so
+    this checks that the circle is flown (at least 75 % of 5 m/s), mostly sliding on the skids,
+    not the example's tolerance.
+    """
+    s = Scenario(VehicleConfig(airframe=4001))
+    v, mav = s.vehicle, s.client.mav
+
+    def body(vx, vz, yawrate_deg):
+        return lambda: mav.set_position_target_local_ned_encode(
+            0, 1, 1, FRAME_BODY_NED, MASK_VELOCITY_YAWRATE, 0, 0, 0, vx, 0, vz, 0, 0, 0, 0,
+            math.radians(yawrate_deg))
+
+    try:
+        assert [a.result for a in s.arm()] == [0]
+        s.stream(body(0, 0, 0), 0.05)
+        assert [a.result for a in s.set_mode(MAIN_OFFBOARD)] == [0]
+        s.stream(body(0, -1, 60), 4.7)  # as in real time, where it lifts off 0.3 s later
+        s.stream(body(0, 0, 0), 7.0)
+        assert v.model.on_ground and not v.land_detector.detector.landed and s.status.armed
+        fwd, skimming = [], []
+
+        def sample():
+            fwd.append(body_velocity(v.model)[0])
+            skimming.append(v.model.on_ground and math.hypot(*v.model.velocity_ned[:2]) > 1.0)
+            return False
+
+        s.stream(body(5, 0, 30), 15.0, until=sample)
+        mean = sum(fwd) / len(fwd)
+        assert 3.75 <= mean <= 5.75, mean
+        assert sum(skimming) > 0.5 * len(skimming)  # mostly on its skids, moving
+        assert s.status.armed
+    finally:
+        s.close()
