@@ -57,6 +57,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from fcu.control.mc.control_math import q_from_euler, q_to_euler
 from fcu.msg._types import ZERO3, Vec3
 from fcu.params import Parameters
 from hil.dynamics.base import RigidBodyState
@@ -420,10 +421,7 @@ class GzMulticopter(RigidBodyState):
         px, py, _ = self.position_ned
         vx, vy, _ = self.velocity_ned
         wx, wy, wz = self.rates_frd
-        qw, qx, qy, qz = self.q
-        roll = math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
-        pitch = math.asin(max(-1.0, min(1.0, 2.0 * (qw * qy - qz * qx))))
-        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        roll, pitch, yaw = q_to_euler(self.q)
 
         ux, uy = vx + ax * dt_s, vy + ay * dt_s
         speed = math.hypot(ux, uy)
@@ -440,7 +438,7 @@ class GzMulticopter(RigidBodyState):
         yaw_rate = _friction_rate(wz, mz, mu * n * arm_yaw, izz, dt_s)
         yaw += 0.5 * (wz + yaw_rate) * dt_s
         self.rates_frd = (wx, wy, yaw_rate)
-        self.q = _euler_quat(roll, pitch, yaw)
+        self.q = q_from_euler(roll, pitch, yaw)
         self.on_ground = True
 
     def specific_force_frd(self) -> Vec3:
@@ -485,15 +483,6 @@ def _friction_rate(rate: float, moment: float, friction: float, inertia: float, 
     if rate != 0.0 and (new_rate > 0.0) != (rate > 0.0) and abs(moment) <= friction:
         return 0.0
     return new_rate
-
-
-def _euler_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
-    """Quaternion (w, x, y, z) of ZYX Euler angles (rad)."""
-    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
-    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
-    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
-    return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
 
 
 def esc_mapping_from_params(params: Parameters) -> GzEscMapping:
