@@ -51,6 +51,8 @@ from fcu.bus import Bus
 from fcu.control.fw.npfg import NPFG, Vec2
 from fcu.control.fw.takeoff import STATE_FLYING, STATE_WAITING_FOR_LAUNCH, LaunchDetector, RunwayTakeoff
 from fcu.control.fw.tecs import TECS
+from fcu.control.mc.control_math import q_from_euler as euler_to_quat
+from fcu.control.mc.control_math import q_to_euler as quat_to_euler
 from fcu.geo import MapProjection
 from fcu.msg._types import NAN
 from fcu.msg.commands import MavlinkLog, Severity, VehicleCommand
@@ -130,25 +132,6 @@ class FwPosCtrlMode(IntEnum):
 _AUTO_PATH_MODES = (FwPosCtrlMode.AUTO, FwPosCtrlMode.AUTO_TAKEOFF, FwPosCtrlMode.AUTO_LANDING_STRAIGHT,
                     FwPosCtrlMode.AUTO_LANDING_CIRCULAR)
 """Modes that publish ``vehicle_local_position_setpoint`` (PX4: the auto path modes only)."""
-
-
-def euler_to_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
-    """Body FRD → NED quaternion (w, x, y, z) of ZYX Euler angles (rad)."""
-    cr, sr = math.cos(roll * 0.5), math.sin(roll * 0.5)
-    cp, sp = math.cos(pitch * 0.5), math.sin(pitch * 0.5)
-    cy, sy = math.cos(yaw * 0.5), math.sin(yaw * 0.5)
-    return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
-
-
-def quat_to_euler(q: tuple[float, float, float, float]) -> tuple[float, float, float]:
-    """(roll, pitch, yaw) rad, ZYX, of a body FRD → NED quaternion (w, x, y, z)."""
-    w, x, y, z = q
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    s = 2.0 * (w * y - z * x)
-    pitch = math.asin(-1.0 if s < -1.0 else (1.0 if s > 1.0 else s))
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return roll, pitch, yaw
 
 
 def _clamp(v: float, lo: float, hi: float) -> float:

@@ -76,18 +76,6 @@ def _sticks(state: TaskState) -> tuple[float, float, float, float]:
             expo_deadzone(m.throttle, float(p("MPC_Z_MAN_EXPO")), dz))
 
 
-def euler_to_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return (
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    )
-
-
 def stabilized_attitude(roll_rad: float, pitch_rad: float, yaw: float) -> tuple[float, float, float, float]:
     """q = yaw rotation · axis-angle (roll_rad, pitch_rad, 0) (PX4's Stabilized construction)."""
     angle = math.hypot(roll_rad, pitch_rad)
