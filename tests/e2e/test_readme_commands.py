@@ -91,6 +91,7 @@ BENCH_QUICK: dict[str, list[str]] = {
     "bench_logger.py": ["--seconds", "2", "--runs", "1"],
     "bench_dds.py": ["--seconds", "1"],
     "bench_modules.py": ["--seconds", "0.5"],
+    "bench_wake.py": ["--seconds", "0.3"],
     "soak.py": ["--quick"],
     "bench_signing.py": ["--frames", "500", "--repeats", "1"],
     "bench_sweep.py": ["--jobs", "2", "--max-workers", "2", "--no-ray"],
@@ -241,7 +242,8 @@ def _replace_option(args: list[str], option: str, value: str) -> list[str]:
 
 
 # benchmarks that start vehicles on SITL instance ports take a private --instance too
-BENCH_WITH_INSTANCE = {"soak.py", "bench_modules.py", "bench_realtime_loop.py", "bench_lockstep.py"}
+BENCH_WITH_INSTANCE = {"soak.py", "bench_modules.py", "bench_realtime_loop.py", "bench_lockstep.py",
+                       "bench_wake.py"}
 
 
 def prepare(argv: list[str], devices: Devices, instance: int) -> list[str]:
