@@ -54,6 +54,24 @@ class Timed:
         self.calls += 1
 
 
+def timed_run(vehicle: SimulatedVehicle, warm_up_s: float, seconds: float) -> dict:
+    """Wrap every module of ``vehicle`` in a :class:`Timed`, run ``warm_up_s`` unmeasured, then
+    ``seconds``: ``{"timers": {module name: Timed}, "ticks", "wall" (s), "cpu" (process s)}``."""
+    timers: dict[str, Timed] = {}
+    for task in vehicle.scheduler._tasks:
+        timed = Timed(task.update)
+        task.update = timed
+        timers[task.module.name] = timed
+    vehicle.run_for(warm_up_s)
+    for t in timers.values():
+        t.ns = t.calls = 0
+    ticks0 = vehicle.scheduler.stats.ticks
+    wall0, cpu0 = time.monotonic(), time.process_time()
+    vehicle.run_for(seconds)
+    wall, cpu = time.monotonic() - wall0, time.process_time() - cpu0
+    return {"timers": timers, "ticks": vehicle.scheduler.stats.ticks - ticks0, "wall": wall, "cpu": cpu}
+
+
 def measure(seconds: float, realtime: bool, rate_hz: int, instance: int) -> dict:
     api = open_link("udp://127.0.0.1:0", "onboard")
     links = [api, *EndpointConfig.sitl(instance).open()]
@@ -61,22 +79,10 @@ def measure(seconds: float, realtime: bool, rate_hz: int, instance: int) -> dict
     client = Client(api.transport.local_address)
     config = VehicleConfig(params={"IMU_GYRO_RATEMAX": rate_hz})
     vehicle = SimulatedVehicle(clock, config, links=links, extra_modules=[SetpointFeeder(client)])
-    timers: dict[str, Timed] = {}
-    for task in vehicle.scheduler._tasks:
-        timed = Timed(task.update)
-        task.update = timed
-        timers[task.module.name] = timed
-    vehicle.run_for(1.0)  # warm-up: arm, climb
-    for t in timers.values():
-        t.ns = t.calls = 0
-    ticks0 = vehicle.scheduler.stats.ticks
-    wall0, cpu0 = time.monotonic(), time.process_time()
-    vehicle.run_for(seconds)
-    wall, cpu = time.monotonic() - wall0, time.process_time() - cpu0
-    ticks = vehicle.scheduler.stats.ticks - ticks0
+    r = timed_run(vehicle, 1.0, seconds)  # warm-up: arm, climb
     vehicle.close()
     client.close()
-    return {"timers": timers, "ticks": ticks, "wall": wall, "cpu": cpu}
+    return r
 
 
 def main() -> None:

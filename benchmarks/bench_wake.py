@@ -34,7 +34,7 @@ from pathlib import Path
 
 sys.path.insert(0, os.environ.get("FCU_EMU_TREE") or str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.bench_modules import Timed  # noqa: E402
+from benchmarks.bench_modules import timed_run  # noqa: E402
 from fcu.mavlink.endpoint import EndpointConfig  # noqa: E402
 from fcu.scheduler import Scheduler  # noqa: E402
 from hil.clock import LockstepClock, RealTimeClock  # noqa: E402
@@ -84,22 +84,11 @@ def vehicle_run(clock, seconds: float, rate_hz: int, instance: int) -> dict:
     links = EndpointConfig.sitl(instance).open()
     vehicle = SimulatedVehicle(clock, VehicleConfig(params={"IMU_GYRO_RATEMAX": rate_hz}), links=links)
     try:
-        timers = []
-        for task in vehicle.scheduler._tasks:
-            timed = Timed(task.update)
-            task.update = timed
-            timers.append(timed)
-        vehicle.run_for(WARM_UP_S)
-        for t in timers:
-            t.ns = t.calls = 0
-        ticks0 = vehicle.scheduler.stats.ticks
-        cpu0, wall0 = time.process_time(), time.monotonic()
-        vehicle.run_for(seconds)
-        cpu, wall = time.process_time() - cpu0, time.monotonic() - wall0
-        ticks = vehicle.scheduler.stats.ticks - ticks0
+        r = timed_run(vehicle, WARM_UP_S, seconds)
     finally:
         vehicle.close()
-    return {"ticks": ticks, "cpu": cpu, "wall": wall, "modules_ns": sum(t.ns for t in timers)}
+    r["modules_ns"] = sum(t.ns for t in r["timers"].values())
+    return r
 
 
 def main() -> None:
