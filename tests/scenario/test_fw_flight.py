@@ -13,7 +13,8 @@ import math
 
 import pytest
 
-from fcu.control.fw.position_control import FwPosCtrlMode, quat_to_euler
+from fcu.control.fw.position_control import FwPosCtrlMode
+from fcu.control.mc.control_math import q_to_euler
 from fcu.geo import MapProjection
 from fcu.msg import NavState
 from fcu.msg.position_setpoint import SETPOINT_TYPE_LOITER, SETPOINT_TYPE_POSITION
@@ -238,7 +239,7 @@ def test_idle_setpoint_16384(strict):
         if strict:
             assert "doc-strict: fixed-wing idle setpoint" in doc_texts(s)
             assert motor(s) == 0.0 and att.thrust_body[0] == 0.0
-            roll, pitch, _ = quat_to_euler(att.q_d)
+            roll, pitch, _ = q_to_euler(att.q_d)
             assert roll == pytest.approx(0.0, abs=1e-6) and pitch == pytest.approx(0.0, abs=1e-6)
         else:
             assert doc_texts(s) == [] and motor(s) > 0.2

@@ -17,6 +17,7 @@ import math
 
 import pytest
 
+from fcu.control.mc.control_math import q_to_euler
 from hil.runner import VehicleConfig
 from tests.scenario.harness import Scenario
 
@@ -28,8 +29,7 @@ MASK_VELOCITY_YAWRATE = 1479
 def body_velocity(model) -> tuple[float, float]:
     """(forward, right) m/s: the model's true horizontal velocity in its heading frame."""
     vn, ve, _ = model.velocity_ned
-    w, x, y, z = model.q
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    yaw = q_to_euler(model.q)[2]
     return vn * math.cos(yaw) + ve * math.sin(yaw), -vn * math.sin(yaw) + ve * math.cos(yaw)
 
 

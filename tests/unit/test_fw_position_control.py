@@ -9,8 +9,9 @@ import math
 import pytest
 
 from fcu.bus import Bus
-from fcu.control.fw.position_control import FixedwingPositionControl, FwPosCtrlMode, quat_to_euler
+from fcu.control.fw.position_control import FixedwingPositionControl, FwPosCtrlMode
 from fcu.control.fw.takeoff import STATE_FLYING, STATE_WAITING_FOR_LAUNCH, RunwayTakeoffState
+from fcu.control.mc.control_math import q_to_euler
 from fcu.geo import MapProjection
 from fcu.msg.airspeed import AirspeedValidated
 from fcu.msg.estimate import VehicleAttitude, VehicleLocalPosition
@@ -104,7 +105,7 @@ class Rig:
     def att(self) -> tuple[float, float, float, float]:
         a = self.bus.latest(vehicle_attitude_setpoint)
         assert a is not None
-        roll, pitch, yaw = quat_to_euler(a.q_d)
+        roll, pitch, yaw = q_to_euler(a.q_d)
         return roll, pitch, yaw, a.thrust_body[0]
 
 

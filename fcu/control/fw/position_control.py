@@ -51,8 +51,7 @@ from fcu.bus import Bus
 from fcu.control.fw.npfg import NPFG, Vec2
 from fcu.control.fw.takeoff import STATE_FLYING, STATE_WAITING_FOR_LAUNCH, LaunchDetector, RunwayTakeoff
 from fcu.control.fw.tecs import TECS
-from fcu.control.mc.control_math import q_from_euler as euler_to_quat
-from fcu.control.mc.control_math import q_to_euler as quat_to_euler
+from fcu.control.mc.control_math import q_from_euler, q_to_euler
 from fcu.geo import MapProjection
 from fcu.msg._types import NAN
 from fcu.msg.commands import MavlinkLog, Severity, VehicleCommand
@@ -299,7 +298,7 @@ class FixedwingPositionControl:
         s = self._subs
         att = s["vehicle_attitude"].update()
         if att is not None:
-            self._roll, self._pitch, self._yaw = quat_to_euler(att.q)
+            self._roll, self._pitch, self._yaw = q_to_euler(att.q)
             w, x, y, z = att.q
             lp = self._lp
             r00, r10, r20 = 1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)
@@ -489,7 +488,7 @@ class FixedwingPositionControl:
             if slew > 0.0:
                 self.roll_sp = _clamp(self.roll_sp, self._roll_slew - slew, self._roll_slew + slew)
             self._roll_slew = self.roll_sp
-            q = euler_to_quat(self.roll_sp, self.pitch_sp, self.yaw_sp)
+            q = q_from_euler(self.roll_sp, self.pitch_sp, self.yaw_sp)
             self._att_sp_pub.publish(VehicleAttitudeSetpoint(now_us, q, (self.throttle_sp, 0.0, 0.0), 0.0))
             if m in _AUTO_PATH_MODES:
                 self._publish_local_sp(now_us)

@@ -4,6 +4,7 @@ import math
 
 import pytest
 
+from fcu.control.mc.control_math import q_to_euler
 from fcu.params import Parameters
 from hil.dynamics.base import VehicleModel
 from hil.dynamics.gz_multicopter import (
@@ -153,8 +154,8 @@ def test_esc_parameters_come_from_the_store():
 
 
 def roll_pitch(m: GzMulticopter) -> tuple[float, float]:
-    w, x, y, z = m.q
-    return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), math.asin(2 * (w * y - z * x)))
+    roll, pitch, _ = q_to_euler(m.q)
+    return roll, pitch
 
 
 def test_on_the_ground_friction_stops_a_slide_at_mu_g():
